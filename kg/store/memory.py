@@ -1,0 +1,233 @@
+"""The embedded, in-process knowledge-base backend (the default: no server needed).
+
+Adjacency is kept as ``name -> relation -> sorted list of neighbours`` in both directions, so
+that a neighbour lookup is two dictionary look-ups and a path query of depth ``d`` is ``d``
+rounds of look-ups over the frontier.
+"""
+
+from __future__ import annotations
+
+import bisect
+from collections import Counter, deque
+from collections.abc import Iterable, Sequence
+
+from kg.errors import StoreError, UnknownEntityError
+from kg.schema import KnowledgeType, Layer, check_relation
+from kg.store.base import (
+    Direction,
+    Entity,
+    KBStats,
+    KnowledgeBase,
+    Subgraph,
+    Triple,
+    check_direction,
+    merged,
+    validate_batch,
+)
+
+_Adjacency = dict[str, dict[str, list[str]]]
+
+
+class MemoryStore(KnowledgeBase):
+    """A knowledge base held in Python dictionaries.
+
+    Example:
+        >>> from kg.store import Entity, MemoryStore, Triple
+        >>> kb = MemoryStore()
+        >>> kb.add([Entity.from_name("pour.a"), Entity.from_name("pour_AbC123.a")],
+        ...        [Triple("pour_AbC123.a", "instanceof", "pour.a")])
+        >>> kb.neighbours("pour_AbC123.a")
+        ['pour.a']
+    """
+
+    def __init__(self) -> None:
+        self._entities: dict[str, Entity] = {}
+        self._out: _Adjacency = {}
+        self._in: _Adjacency = {}
+        self._triples: set[Triple] = set()
+        self._relation_counts: Counter[str] = Counter()
+
+    # ----------------------------------------------------------------- writes
+    def add(self, entities: Iterable[Entity] = (), triples: Iterable[Triple] = ()) -> None:
+        """Add entities and triples in one all-or-nothing write (see the interface)."""
+        entities, triples = list(entities), list(triples)
+        validate_batch(self, entities, triples)
+        for entity in entities:
+            self._entities[entity.name] = merged(self._entities.get(entity.name), entity)
+        for triple in triples:
+            if triple in self._triples:
+                continue
+            self._triples.add(triple)
+            self._relation_counts[triple.relation] += 1
+            _insert(self._out, triple.head, triple.relation, triple.tail)
+            _insert(self._in, triple.tail, triple.relation, triple.head)
+
+    # --------------------------------------------------------------- entities
+    def has_entity(self, name: str) -> bool:
+        """Whether the store holds an entity of that name."""
+        return name in self._entities
+
+    def get_entity(self, name: str) -> Entity:
+        """Return an entity, or raise :class:`UnknownEntityError`."""
+        try:
+            return self._entities[name]
+        except KeyError:
+            raise UnknownEntityError(name) from None
+
+    def entities(
+        self, layer: Layer | None = None, ktype: KnowledgeType | None = None
+    ) -> list[Entity]:
+        """Return the entities, optionally of one layer and/or knowledge type, sorted."""
+        return [
+            entity
+            for name, entity in sorted(self._entities.items())
+            if (layer is None or entity.layer is layer) and (ktype is None or entity.ktype is ktype)
+        ]
+
+    def triples(self, relation: str | None = None) -> list[Triple]:
+        """Return the triples, optionally of one relation, sorted."""
+        if relation is not None:
+            check_relation(relation)
+            return sorted(t for t in self._triples if t.relation == relation)
+        return sorted(self._triples)
+
+    def stats(self) -> KBStats:
+        """Return counts per layer, knowledge type and relation."""
+        layers = Counter(entity.layer.value for entity in self._entities.values())
+        ktypes = Counter(entity.ktype.value for entity in self._entities.values())
+        return KBStats(
+            entities=len(self._entities),
+            triples=len(self._triples),
+            by_layer={layer.value: layers.get(layer.value, 0) for layer in Layer},
+            by_ktype={ktype.value: ktypes.get(ktype.value, 0) for ktype in KnowledgeType},
+            by_relation=dict(sorted((r, c) for r, c in self._relation_counts.items() if c)),
+        )
+
+    # ---------------------------------------------------------------- queries
+    def neighbours(
+        self, name: str, relation: str | None = None, direction: Direction = "out"
+    ) -> list[str]:
+        """Return the distinct neighbours of an entity, sorted (see the interface)."""
+        if name not in self._entities:
+            raise UnknownEntityError(name)
+        check_direction(direction)
+        if relation is not None:
+            check_relation(relation)
+        found: set[str] = set()
+        if direction in ("out", "both"):
+            found.update(_lookup(self._out, name, relation))
+        if direction in ("in", "both"):
+            found.update(_lookup(self._in, name, relation))
+        return sorted(found)
+
+    def out_edges(self, name: str) -> list[tuple[str, str]]:
+        """Return ``(relation, tail)`` pairs of the edges leaving ``name``, sorted."""
+        if name not in self._entities:
+            raise UnknownEntityError(name)
+        by_relation = self._out.get(name, {})
+        return [
+            (relation, tail) for relation in sorted(by_relation) for tail in by_relation[relation]
+        ]
+
+    def follow(self, name: str, relations: Sequence[str]) -> list[str]:
+        """Return the entities reached from ``name`` along a relation path (out-edges), sorted.
+
+        This is the path query of the query benchmark: ``follow("Make_Coffee_a.t",
+        ["start", "next", "object"])`` gives the object of the second action.
+
+        Raises:
+            UnknownEntityError: If the start entity is unknown.
+            StoreError: If a relation is unknown.
+        """
+        if name not in self._entities:
+            raise UnknownEntityError(name)
+        frontier = {name}
+        for relation in relations:
+            check_relation(relation)
+            following: set[str] = set()
+            for node in frontier:
+                following.update(self._out.get(node, {}).get(relation, ()))
+            frontier = following
+            if not frontier:
+                break
+        return sorted(frontier)
+
+    def k_hop(self, name: str, k: int, direction: Direction = "both") -> Subgraph:
+        """Return the entities within ``k`` hops of ``name`` and the triples among them."""
+        if name not in self._entities:
+            raise UnknownEntityError(name)
+        check_direction(direction)
+        if k < 0:
+            raise StoreError(f"k must be >= 0, got {k}")
+        hops = {name: 0}
+        frontier = [name]
+        for depth in range(1, k + 1):
+            following = []
+            for node in frontier:
+                for neighbour in self._adjacent(node, direction):
+                    if neighbour not in hops:
+                        hops[neighbour] = depth
+                        following.append(neighbour)
+            frontier = following
+            if not frontier:
+                break
+        triples = [
+            Triple(head, relation, tail)
+            for head in hops
+            for relation, tails in self._out.get(head, {}).items()
+            for tail in tails
+            if tail in hops
+        ]
+        return Subgraph(center=name, hops=hops, triples=tuple(sorted(triples)))
+
+    def shortest_path(self, source: str, target: str, directed: bool = False) -> list[str] | None:
+        """Return the lexicographically smallest shortest path, or ``None`` (see the interface).
+
+        Breadth-first search that expands each frontier in path order and each node's
+        neighbours in name order finds, for every node, the smallest shortest path first.
+        """
+        for name in (source, target):
+            if name not in self._entities:
+                raise UnknownEntityError(name)
+        if source == target:
+            return [source]
+        direction: Direction = "out" if directed else "both"
+        parent: dict[str, str | None] = {source: None}
+        queue = deque([source])
+        while queue:
+            node = queue.popleft()
+            for neighbour in self._sorted_adjacent(node, direction):
+                if neighbour in parent:
+                    continue
+                parent[neighbour] = node
+                if neighbour == target:
+                    path = [neighbour]
+                    while parent[path[-1]] is not None:
+                        path.append(parent[path[-1]])  # type: ignore[arg-type]
+                    return path[::-1]
+                queue.append(neighbour)
+        return None
+
+    # ---------------------------------------------------------------- helpers
+    def _adjacent(self, name: str, direction: Direction) -> Iterable[str]:
+        if direction in ("out", "both"):
+            for tails in self._out.get(name, {}).values():
+                yield from tails
+        if direction in ("in", "both"):
+            for heads in self._in.get(name, {}).values():
+                yield from heads
+
+    def _sorted_adjacent(self, name: str, direction: Direction) -> list[str]:
+        return sorted(set(self._adjacent(name, direction)))
+
+
+def _insert(adjacency: _Adjacency, node: str, relation: str, other: str) -> None:
+    bucket = adjacency.setdefault(node, {}).setdefault(relation, [])
+    bisect.insort(bucket, other)
+
+
+def _lookup(adjacency: _Adjacency, node: str, relation: str | None) -> Iterable[str]:
+    by_relation = adjacency.get(node, {})
+    if relation is not None:
+        return by_relation.get(relation, ())
+    return (other for others in by_relation.values() for other in others)
