@@ -1,0 +1,309 @@
+"""Knowledge-base query benchmark: path-query time and memory by depth (the paper's Figure 5).
+
+A query of depth ``d`` starts at an entity and follows a relation path of ``d`` out-edges
+(``Make_Coffee_a.t -start-> · -next-> · -object-> ·``), returning every entity at its end.
+The workload is drawn once, from seeded random walks over the graph, so each path exists, and
+the same queries run on every backend.
+
+Run ``python -m benchmarks.kb_query --backends memory --depths 1-6`` (see ``--help``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import platform
+import random
+import sys
+import time
+import tracemalloc
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from kg.store import KnowledgeBase, MemoryStore
+
+#: Goals of the embedded store (p50, microseconds) by the largest depth they apply to.
+MEMORY_GOALS_US: dict[int, float] = {3: 20.0, 5: 100.0}
+
+
+@dataclass(frozen=True)
+class PathQuery:
+    """One path query: a start entity and the relations to follow."""
+
+    start: str
+    relations: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class DepthResult:
+    """Timings of one backend at one depth.
+
+    Attributes:
+        depth: Path length in hops.
+        queries: Number of distinct queries.
+        runs: Timed executions (queries x repeats).
+        p50_us: Median time per query, microseconds.
+        p99_us: 99th-percentile time per query, microseconds.
+        mean_us: Mean time per query, microseconds.
+        peak_kib: Median peak memory allocated by one query, KiB (Python heap, tracemalloc).
+        mean_results: Mean number of entities a query returns.
+    """
+
+    depth: int
+    queries: int
+    runs: int
+    p50_us: float
+    p99_us: float
+    mean_us: float
+    peak_kib: float
+    mean_results: float
+
+
+def sample_queries(
+    kb: KnowledgeBase, depth: int, count: int, seed: int, max_tries: int = 200_000
+) -> list[PathQuery]:
+    """Draw path queries of one depth from seeded random walks along out-edges.
+
+    Args:
+        kb: The knowledge base.
+        depth: Number of hops of each query.
+        count: Number of queries to draw.
+        seed: Random seed (the same seed gives the same workload).
+        max_tries: Walks to attempt before giving up.
+
+    Returns:
+        ``count`` queries, or fewer if the graph holds too few paths of that depth.
+    """
+    rng = random.Random(seed * 1009 + depth)
+    edges = {e.name: kb.out_edges(e.name) for e in kb.entities()}
+    starts = sorted(name for name, out in edges.items() if out)
+    queries: list[PathQuery] = []
+    for _ in range(max_tries):
+        if len(queries) == count or not starts:
+            break
+        node = rng.choice(starts)
+        start, relations = node, []
+        for _hop in range(depth):
+            out = edges.get(node)
+            if not out:
+                break
+            relation, node = rng.choice(out)
+            relations.append(relation)
+        if len(relations) == depth:
+            queries.append(PathQuery(start, tuple(relations)))
+    return queries
+
+
+def time_queries(
+    run: Callable[[PathQuery], Sequence[str]], queries: Sequence[PathQuery], repeats: int
+) -> tuple[np.ndarray, float]:
+    """Time each query ``repeats`` times; return per-run seconds and the mean result size."""
+    for query in queries[: min(len(queries), 20)]:  # warm caches and code paths
+        run(query)
+    times = np.empty(len(queries) * repeats)
+    sizes = 0
+    clock = time.perf_counter_ns
+    index = 0
+    gc.disable()
+    try:
+        for _ in range(repeats):
+            for query in queries:
+                begin = clock()
+                result = run(query)
+                times[index] = clock() - begin
+                index += 1
+                sizes += len(result)
+    finally:
+        gc.enable()
+    return times * 1e-9, sizes / max(1, len(times))
+
+
+def peak_memory_kib(
+    run: Callable[[PathQuery], Sequence[str]], queries: Sequence[PathQuery]
+) -> float:
+    """Median peak Python-heap allocation of one query, in KiB (measured apart from timing)."""
+    peaks = []
+    tracemalloc.start()
+    try:
+        for query in queries[:200]:
+            tracemalloc.reset_peak()
+            base = tracemalloc.get_traced_memory()[0]
+            run(query)
+            peaks.append(max(0, tracemalloc.get_traced_memory()[1] - base))
+    finally:
+        tracemalloc.stop()
+    return float(np.median(peaks)) / 1024 if peaks else 0.0
+
+
+def benchmark_backend(
+    kb: KnowledgeBase,
+    workloads: dict[int, list[PathQuery]],
+    repeats: int,
+    progress: bool = True,
+) -> list[DepthResult]:
+    """Run every depth's workload on one backend."""
+
+    def run(query: PathQuery) -> Sequence[str]:
+        return kb.follow(query.start, query.relations)
+
+    results = []
+    for depth, queries in tqdm(workloads.items(), desc="depths", disable=not progress):
+        seconds, mean_results = time_queries(run, queries, repeats)
+        micro = seconds * 1e6
+        results.append(
+            DepthResult(
+                depth=depth,
+                queries=len(queries),
+                runs=len(micro),
+                p50_us=float(np.percentile(micro, 50)),
+                p99_us=float(np.percentile(micro, 99)),
+                mean_us=float(micro.mean()),
+                peak_kib=peak_memory_kib(run, queries),
+                mean_results=mean_results,
+            )
+        )
+    return results
+
+
+def parse_depths(text: str) -> list[int]:
+    """Parse ``1-6`` or ``1,3,5`` into a list of depths."""
+    depths: list[int] = []
+    for part in text.split(","):
+        low, _, high = part.partition("-")
+        depths.extend(range(int(low), int(high or low) + 1))
+    if not depths or min(depths) < 1:
+        raise ValueError(f"depths must be positive integers, got {text!r}")
+    return sorted(set(depths))
+
+
+def load_dataset(name: str, data: Path | None) -> KnowledgeBase:
+    """Load the benchmark graph into an embedded store: ``skillkg`` (meta) or ``make-drink``."""
+    if name == "skillkg":
+        from kg.datasets import load_skillkg
+
+        return load_skillkg(data, variant="meta").to_knowledge_base(MemoryStore())
+    if name == "make-drink":
+        from kg.makedrink import build_make_drink_kb, load_catalogue
+
+        return build_make_drink_kb(load_catalogue(None))
+    raise ValueError(f"unknown dataset {name!r}; use skillkg or make-drink")
+
+
+BACKENDS: dict[str, Callable[[KnowledgeBase], KnowledgeBase]] = {"memory": lambda kb: kb}
+
+
+def run_benchmark(
+    dataset: str = "skillkg",
+    backends: Sequence[str] = ("memory",),
+    depths: Sequence[int] = (1, 2, 3, 4, 5, 6),
+    queries: int = 1000,
+    repeats: int = 5,
+    seed: int = 0,
+    data: Path | None = None,
+    progress: bool = True,
+) -> dict[str, object]:
+    """Run the benchmark and return a JSON-serialisable report."""
+    unknown = [b for b in backends if b not in BACKENDS]
+    if unknown:
+        raise ValueError(f"unknown backend(s) {unknown}; available: {', '.join(BACKENDS)}")
+    source = load_dataset(dataset, data)
+    workloads = {d: sample_queries(source, d, queries, seed) for d in depths}
+    report: dict[str, object] = {
+        "benchmark": "kb_query",
+        "dataset": dataset,
+        "entities": source.stats().entities,
+        "triples": source.stats().triples,
+        "queries_per_depth": queries,
+        "repeats": repeats,
+        "seed": seed,
+        "machine": machine_info(),
+        "results": {},
+    }
+    for backend in backends:
+        kb = BACKENDS[backend](source)
+        rows = benchmark_backend(kb, workloads, repeats, progress)
+        report["results"][backend] = [asdict(row) for row in rows]  # type: ignore[index]
+    return report
+
+
+def machine_info() -> dict[str, object]:
+    """Describe the machine a benchmark ran on."""
+    import os
+
+    return {
+        "platform": platform.platform(),
+        "python": sys.version.split()[0],
+        "processor": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+    }
+
+
+def format_report(report: dict[str, object]) -> str:
+    """Render the report as a Markdown table with the goals."""
+    lines = [
+        f"KB path queries on {report['dataset']} ({report['entities']} entities, "
+        f"{report['triples']} triples), {report['queries_per_depth']} queries x "
+        f"{report['repeats']} runs per depth",
+        "",
+        "| backend | depth | p50 (µs) | p99 (µs) | mean (µs) | peak mem (KiB) | results |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for backend, rows in report["results"].items():  # type: ignore[union-attr]
+        for row in rows:
+            lines.append(
+                f"| {backend} | {row['depth']} | {row['p50_us']:.2f} | {row['p99_us']:.2f} | "
+                f"{row['mean_us']:.2f} | {row['peak_kib']:.2f} | {row['mean_results']:.1f} |"
+            )
+    memory = {row["depth"]: row for row in report["results"].get("memory", [])}  # type: ignore[union-attr]
+    if memory:
+        lines.append("")
+        for limit, goal in MEMORY_GOALS_US.items():
+            worst = max((r["p50_us"] for d, r in memory.items() if d <= limit), default=None)
+            if worst is not None:
+                verdict = "met" if worst <= goal else "NOT met"
+                lines.append(
+                    f"goal memory p50 <= {goal:g} µs at <= {limit} hops: worst {worst:.2f} µs ({verdict})"
+                )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--backends", "--backend", default="memory", help="comma-separated")
+    parser.add_argument("--depths", default="1-6", help="e.g. 1-6 or 1,3,5")
+    parser.add_argument("--dataset", default="skillkg", choices=["skillkg", "make-drink"])
+    parser.add_argument("--data", type=Path, default=None, help="SkillKG data root")
+    parser.add_argument("--queries", type=int, default=1000, help="queries per depth")
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs of each query")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, default=None, help="write the JSON report here")
+    args = parser.parse_args(argv)
+    try:
+        report = run_benchmark(
+            dataset=args.dataset,
+            backends=[b.strip() for b in args.backends.split(",") if b.strip()],
+            depths=parse_depths(args.depths),
+            queries=args.queries,
+            repeats=args.repeats,
+            seed=args.seed,
+            data=args.data,
+        )
+    except (ValueError, OSError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    print(format_report(report))
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(report, indent=2) + "\n")
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,46 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from benchmarks import kb_query
+from kg.datasets import load_skillkg
+from kg.store import MemoryStore
+
+
+@pytest.fixture(scope="module")
+def meta_kb(skillkg_root: Path) -> MemoryStore:
+    return load_skillkg(skillkg_root, variant="meta").to_knowledge_base(MemoryStore())
+
+
+def test_sampled_queries_exist_and_repeat(meta_kb: MemoryStore) -> None:
+    first = kb_query.sample_queries(meta_kb, 4, 50, seed=1)
+    again = kb_query.sample_queries(meta_kb, 4, 50, seed=1)
+    other = kb_query.sample_queries(meta_kb, 4, 50, seed=2)
+    assert first == again and first != other
+    assert len(first) == 50 and all(len(q.relations) == 4 for q in first)
+    assert all(meta_kb.follow(q.start, q.relations) for q in first)  # every path exists
+
+
+def test_benchmark_report(skillkg_root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "kb_query.json"
+    code = kb_query.main(
+        ["--depths", "1-3", "--queries", "30", "--repeats", "2", "--data", str(skillkg_root)]
+        + ["--out", str(out)]
+    )
+    assert code == 0
+    report = json.loads(out.read_text())
+    rows = report["results"]["memory"]
+    assert [r["depth"] for r in rows] == [1, 2, 3]
+    assert all(r["runs"] == 60 and 0 < r["p50_us"] <= r["p99_us"] for r in rows)
+    assert report["entities"] == 3064 and report["triples"] == 13148
+
+
+def test_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
+    assert kb_query.main(["--backends", "oracle-db", "--queries", "1"]) == 2
+    assert "unknown backend" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="positive"):
+        kb_query.parse_depths("0-2")
+    assert kb_query.parse_depths("1-3,6") == [1, 2, 3, 6]
