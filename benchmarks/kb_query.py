@@ -267,7 +267,8 @@ def format_report(report: dict[str, object]) -> str:
             if worst is not None:
                 verdict = "met" if worst <= goal else "NOT met"
                 lines.append(
-                    f"goal memory p50 <= {goal:g} µs at <= {limit} hops: worst {worst:.2f} µs ({verdict})"
+                    f"goal memory p50 <= {goal:g} µs at <= {limit} hops: "
+                    f"worst {worst:.2f} µs ({verdict})"
                 )
     return "\n".join(lines)
 

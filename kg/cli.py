@@ -60,10 +60,7 @@ def stats(
     """Print counts per layer, knowledge type and relation."""
     _check_format(fmt)
     try:
-        if make_drink:
-            summary = make_drink_summary(catalogue)
-        else:
-            summary = skillkg_summary(data, variant)
+        summary = make_drink_summary(catalogue) if make_drink else skillkg_summary(data, variant)
     except KGError as error:
         raise _fail(error) from error
     if fmt == "json":

@@ -1,4 +1,7 @@
-"""Statistics of the two knowledge sources, as ``skillkg kb stats`` and the leaderboard print them."""
+"""Statistics of the knowledge sources, as ``skillkg kb stats`` and the leaderboard show them.
+
+Both summaries end with the counts of the knowledge base built from the source.
+"""
 
 from __future__ import annotations
 

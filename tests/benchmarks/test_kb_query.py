@@ -26,10 +26,8 @@ def test_sampled_queries_exist_and_repeat(meta_kb: MemoryStore) -> None:
 
 def test_benchmark_report(skillkg_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "kb_query.json"
-    code = kb_query.main(
-        ["--depths", "1-3", "--queries", "30", "--repeats", "2", "--data", str(skillkg_root)]
-        + ["--out", str(out)]
-    )
+    args = ["--depths", "1-3", "--queries", "30", "--repeats", "2", "--data", str(skillkg_root)]
+    code = kb_query.main([*args, "--out", str(out)])
     assert code == 0
     report = json.loads(out.read_text())
     rows = report["results"]["memory"]
