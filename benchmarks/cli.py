@@ -1,0 +1,31 @@
+"""The ``skillkg`` command.
+
+It sits on the top floor: each package defines its own sub-commands (``kg`` defines ``kb`` and
+``data``) and this module only mounts them, so no lower package imports a higher one.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from benchmarks.leaderboard import leaderboard_command
+from kg.cli import kb_app
+from kg.datasets.cli import data_app
+
+app = typer.Typer(
+    help="SkillKG-Gym: knowledge-based robotic manipulation environments and benchmarks.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+)
+app.add_typer(kb_app, name="kb")
+app.add_typer(data_app, name="data", help="Fetch the SkillKG data and build splits.")
+app.command("leaderboard")(leaderboard_command)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,193 @@
+"""The leaderboard: every benchmark of the project in one run, written to ``results/``.
+
+Stages run in order; a stage whose part is not built yet, or whose optional input (the SkillKG
+data) is missing, is reported as skipped with the reason, never as a failure.
+
+Built so far: knowledge-base statistics (make-drink, and SkillKG when its data is found), the
+make-drink catalogue report (templates, priors, tests, oracle bound) and the knowledge-base
+query benchmark. Link prediction, skill transfer and environment speed arrive with their
+issues.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from tqdm import tqdm
+
+from kg.errors import DataNotFoundError
+
+
+@dataclass
+class StageResult:
+    """What one stage produced.
+
+    Attributes:
+        name: Stage name.
+        status: ``done``, ``skipped`` or ``not built``.
+        summary: One line for the terminal table.
+        markdown: The stage's section of ``LEADERBOARD.md``.
+        data: JSON-serialisable figures.
+        seconds: Wall time of the stage.
+    """
+
+    name: str
+    status: str
+    summary: str
+    markdown: str = ""
+    data: dict[str, object] = field(default_factory=dict)
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class Options:
+    """Leaderboard options."""
+
+    out: Path
+    data: Path | None
+    quick: bool
+
+
+def stage_make_drink(options: Options) -> StageResult:
+    """Statistics and catalogue report of our make-drink knowledge."""
+    from benchmarks.reports import make_drink_report
+    from kg.makedrink import load_catalogue, oracle_bound
+    from kg.summary import make_drink_summary
+
+    summary = make_drink_summary(None)
+    catalogue = load_catalogue(None)
+    markdown = make_drink_report(catalogue, oracle_bound(catalogue))
+    line = (
+        f"{summary['beverages']} beverages, {summary['templates']} templates "
+        f"({summary['priors']} priors / {summary['tests']} tests), oracle "
+        f"{100 * float(summary['oracle_sequence_accuracy']):.2f}%"
+    )
+    return StageResult("make-drink knowledge", "done", line, markdown, summary)
+
+
+def stage_skillkg(options: Options) -> StageResult:
+    """Statistics of the published SkillKG data (skipped when it is not found)."""
+    from benchmarks.reports import skillkg_report
+    from kg.summary import skillkg_summary
+
+    try:
+        meta = skillkg_summary(options.data, "meta")
+        split = skillkg_summary(options.data, "split")
+    except DataNotFoundError as error:
+        return StageResult("SkillKG statistics", "skipped", f"SkillKG data not found: {error}")
+    test_unique = split["splits"]["test"]["unique"]  # type: ignore[index]
+    line = (
+        f"meta {meta['triples']} triples / {meta['entities']} entities; split "
+        f"{split['test_in_train']} of {test_unique} unique test triples in train"
+    )
+    data = {"meta": meta, "split": split}
+    return StageResult("SkillKG statistics", "done", line, skillkg_report(meta, split), data)
+
+
+def stage_kb_query(options: Options) -> StageResult:
+    """Path-query speed of the embedded store (the paper's Figure 5)."""
+    from benchmarks.kb_query import format_report, run_benchmark
+
+    dataset = "skillkg"
+    try:
+        report = run_benchmark(
+            dataset=dataset,
+            queries=200 if options.quick else 1000,
+            repeats=3 if options.quick else 5,
+            data=options.data,
+            progress=False,
+        )
+    except DataNotFoundError:
+        dataset = "make-drink"
+        report = run_benchmark(dataset=dataset, queries=200, repeats=3, progress=False)
+    rows = report["results"]["memory"]  # type: ignore[index]
+    line = ", ".join(f"d{r['depth']} p50 {r['p50_us']:.1f} µs" for r in rows)
+    markdown = "## Knowledge-base query speed\n\n" + format_report(report) + "\n"
+    return StageResult(f"KB query speed ({dataset})", "done", line, markdown, report)
+
+
+def not_built(name: str, issue: str) -> Callable[[Options], StageResult]:
+    """A stage whose benchmark is not built yet."""
+
+    def stage(options: Options) -> StageResult:
+        return StageResult(name, "not built", f"not built yet ({issue})")
+
+    stage.__doc__ = f"{name}: not built yet."
+    return stage
+
+
+STAGES: tuple[Callable[[Options], StageResult], ...] = (
+    stage_make_drink,
+    stage_skillkg,
+    stage_kb_query,
+    not_built("link prediction", "agents and link-prediction issue"),
+    not_built("skill transfer", "simulation, environment and skill-transfer issues"),
+    not_built("environment speed", "simulation and environment issues"),
+)
+
+
+def run_leaderboard(options: Options, console: Console | None = None) -> list[StageResult]:
+    """Run every stage and write ``LEADERBOARD.md`` and ``leaderboard.json`` under ``out``."""
+    console = console or Console()
+    results = []
+    for stage in tqdm(STAGES, desc="leaderboard", unit="stage"):
+        begin = time.perf_counter()
+        result = stage(options)
+        result.seconds = time.perf_counter() - begin
+        results.append(result)
+    options.out.mkdir(parents=True, exist_ok=True)
+    (options.out / "LEADERBOARD.md").write_text(render_markdown(results, options))
+    payload = {
+        "quick": options.quick,
+        "stages": [
+            {"name": r.name, "status": r.status, "seconds": r.seconds, "data": r.data}
+            for r in results
+        ],
+    }
+    (options.out / "leaderboard.json").write_text(json.dumps(payload, indent=2, default=str) + "\n")
+    console.print(summary_table(results))
+    console.print(f"wrote {options.out / 'LEADERBOARD.md'} and {options.out / 'leaderboard.json'}")
+    return results
+
+
+def render_markdown(results: list[StageResult], options: Options) -> str:
+    """The leaderboard page."""
+    lines = ["# SkillKG-Gym leaderboard", ""]
+    if options.quick:
+        lines += ["_Quick run (smaller workloads): figures are indicative._", ""]
+    lines += ["| stage | status | summary | time (s) |", "|---|---|---|---:|"]
+    lines += [f"| {r.name} | {r.status} | {r.summary} | {r.seconds:.1f} |" for r in results]
+    lines.append("")
+    lines += [r.markdown for r in results if r.markdown]
+    return "\n".join(lines) + "\n"
+
+
+def summary_table(results: list[StageResult]) -> Table:
+    """The terminal summary."""
+    table = Table(title="SkillKG-Gym leaderboard")
+    for column in ("stage", "status", "summary", "time (s)"):
+        table.add_column(column)
+    for r in results:
+        table.add_row(r.name, r.status, r.summary, f"{r.seconds:.1f}")
+    return table
+
+
+def leaderboard_command(
+    out: Annotated[Path, typer.Option("--out", help="Directory for the results.")] = Path(
+        "results"
+    ),
+    data: Annotated[
+        Path | None, typer.Option("--data", help="SkillKG data root (default: $SKILLKG_DATA).")
+    ] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="Small workloads (a smoke test).")] = False,
+) -> None:
+    """Run the leaderboard on the embedded knowledge base and write results/LEADERBOARD.md."""
+    run_leaderboard(Options(out=out, data=data, quick=quick))
