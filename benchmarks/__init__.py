@@ -1,0 +1,1 @@
+"""SkillKG-Gym benchmarks: evaluation protocols and the reported numbers."""
