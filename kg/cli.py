@@ -35,6 +35,12 @@ CatalogueOption = Annotated[
     typer.Option("--catalogue", help="A make-drink catalogue TOML (default: the packaged one)."),
 ]
 FormatOption = Annotated[str, typer.Option("--format", help="Output format: table|json.")]
+FuseOption = Annotated[
+    bool,
+    typer.Option(
+        "--fuse", help="With --make-drink: fuse our knowledge into SkillKG-meta (--data)."
+    ),
+]
 
 
 def _fail(error: Exception) -> typer.Exit:
@@ -55,12 +61,16 @@ def stats(
     variant: VariantOption = "meta",
     make_drink: MakeDrinkOption = False,
     catalogue: CatalogueOption = None,
+    fuse: FuseOption = False,
     fmt: FormatOption = "table",
 ) -> None:
     """Print counts per layer, knowledge type and relation."""
     _check_format(fmt)
     try:
-        summary = make_drink_summary(catalogue) if make_drink else skillkg_summary(data, variant)
+        if make_drink:
+            summary = make_drink_summary(catalogue, fuse_with=data if fuse else None, fuse=fuse)
+        else:
+            summary = skillkg_summary(data, variant)
     except KGError as error:
         raise _fail(error) from error
     if fmt == "json":
@@ -87,11 +97,12 @@ def show(
     variant: VariantOption = "meta",
     make_drink: MakeDrinkOption = False,
     catalogue: CatalogueOption = None,
+    fuse: FuseOption = False,
     limit: Annotated[int, typer.Option("--limit", min=1, help="Most triples to list.")] = 50,
 ) -> None:
     """Show an entity, its properties and its k-hop neighbourhood."""
     try:
-        kb = _open(data, variant, make_drink, catalogue)
+        kb = _open(data, variant, make_drink, catalogue, fuse)
         found = kb.get_entity(entity)
         subgraph = kb.k_hop(entity, depth)
     except (KGError, KeyError) as error:
@@ -111,12 +122,12 @@ def show(
 
 
 def _open(
-    data: Path | None, variant: str, make_drink: bool, catalogue: Path | None
+    data: Path | None, variant: str, make_drink: bool, catalogue: Path | None, fuse: bool
 ) -> KnowledgeBase:
     if make_drink:
-        from kg.makedrink import build_make_drink_kb, load_catalogue
+        from kg.summary import make_drink_kb
 
-        return build_make_drink_kb(load_catalogue(catalogue))
+        return make_drink_kb(catalogue, fuse_with=data if fuse else None, fuse=fuse)
     from kg.datasets import load_skillkg
 
     return load_skillkg(data, variant=variant).to_knowledge_base()

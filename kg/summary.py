@@ -44,18 +44,43 @@ def skillkg_summary(data: Path | None = None, variant: str = "meta") -> dict[str
     return summary
 
 
-def make_drink_summary(catalogue: Path | None = None) -> dict[str, object]:
+def make_drink_kb(
+    catalogue: Path | None = None, fuse_with: Path | None = None, fuse: bool = False
+) -> KnowledgeBase:
+    """Build the make-drink knowledge base, optionally fused into SkillKG-meta.
+
+    Args:
+        catalogue: A make-drink TOML file (default: the packaged catalogue).
+        fuse_with: SkillKG data (directory or root; default ``$SKILLKG_DATA``) to fuse with.
+        fuse: Whether to fuse with SkillKG-meta.
+    """
+    from kg.makedrink import build_make_drink_kb, load_catalogue
+
+    loaded = load_catalogue(catalogue)
+    if not fuse:
+        return build_make_drink_kb(loaded)
+    from kg.datasets import load_skillkg
+
+    base = load_skillkg(fuse_with, variant="meta").to_knowledge_base()
+    return build_make_drink_kb(loaded, fuse_skillkg=base)
+
+
+def make_drink_summary(
+    catalogue: Path | None = None, fuse_with: Path | None = None, fuse: bool = False
+) -> dict[str, object]:
     """Statistics of our make-drink knowledge.
 
     Args:
         catalogue: A make-drink TOML file (default: the packaged catalogue).
+        fuse_with: SkillKG data to fuse with (see :func:`make_drink_kb`).
+        fuse: Whether the knowledge-base counts are of the knowledge fused into SkillKG-meta.
 
     Returns:
         ``beverages``, ``categories``, ``templates``, ``priors``, ``tests``,
         ``oracle_sequence_accuracy`` and ``category_baseline_accuracy``, followed by the counts
         of the knowledge base built from it.
     """
-    from kg.makedrink import build_make_drink_kb, load_catalogue, oracle_bound
+    from kg.makedrink import load_catalogue, oracle_bound
 
     loaded = load_catalogue(catalogue)
     oracle = oracle_bound(loaded)
@@ -63,5 +88,6 @@ def make_drink_summary(catalogue: Path | None = None) -> dict[str, object]:
     summary |= loaded.summary()
     summary["oracle_sequence_accuracy"] = oracle.bound
     summary["category_baseline_accuracy"] = oracle.category_baseline
-    summary |= kb_counts(build_make_drink_kb(loaded))
+    summary["fused_with_skillkg"] = fuse
+    summary |= kb_counts(make_drink_kb(catalogue, fuse_with, fuse))
     return summary

@@ -58,3 +58,36 @@ def test_errors_are_clear(skillkg_root: Path, tmp_path: Path) -> None:
     assert result.exit_code == 2 and str(tmp_path) in result.output
     result = runner.invoke(kb_app, ["stats", "--format", "xml", "--data", str(skillkg_root)])
     assert result.exit_code != 0 and "unknown format" in result.output
+
+
+def test_stats_make_drink_json() -> None:
+    stats = _json(["stats", "--make-drink", "--format", "json"])
+    assert (stats["beverages"], stats["categories"]) == (20, 4)
+    assert (stats["templates"], stats["priors"], stats["tests"]) == (36, 9, 27)
+    assert stats["oracle_sequence_accuracy"] == 1.0
+    assert stats["category_baseline_accuracy"] < 1.0
+    assert stats["by_knowledge_type"]["instance"] == 0 and stats["by_layer"]["skill"] == 7
+
+
+def test_stats_make_drink_fused(skillkg_root: Path) -> None:
+    alone = _json(["stats", "--make-drink", "--format", "json"])
+    fused = _json(
+        ["stats", "--make-drink", "--fuse", "--data", str(skillkg_root), "--format", "json"]
+    )
+    assert fused["fused_with_skillkg"] is True
+    # Shared names (cup.o, kettle.o, pour.a, ...) merge instead of being duplicated.
+    assert 3064 < fused["kb_entities"] < 3064 + alone["kb_entities"]
+    assert fused["kb_triples"] == 13148 + alone["kb_triples"]
+
+
+def test_show_make_drink_template() -> None:
+    result = runner.invoke(kb_app, ["show", "Pour_Soda_a.t", "--make-drink", "--depth", "1"])
+    assert result.exit_code == 0, result.output
+    assert "Pour_Soda_a.t --instanceof--> Pour_Drink.t" in result.output
+
+
+def test_bad_catalogue_is_named(tmp_path: Path) -> None:
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[meta\nname = 1\n")
+    result = runner.invoke(kb_app, ["stats", "--make-drink", "--catalogue", str(broken)])
+    assert result.exit_code == 2 and "broken.toml" in result.output
