@@ -1,0 +1,484 @@
+"""Vectorised rank-based evaluation of link prediction (the project's reported numbers).
+
+Protocol (DESIGN.md, "Honest metrics"): every test triple ``(h, r, t)`` gives two queries,
+``(h, r, ?)`` (tail side) and ``(?, r, t)`` (head side). The true entity is ranked against all
+``num_entities`` candidates; higher score is better. Ranks are 1-based and ties are never
+left to sort order:
+
+* optimistic rank = 1 + #(candidates scoring strictly higher),
+* pessimistic rank = #(candidates scoring higher or equal, the true one included),
+* realistic rank = mean of the two (PyKEEN's ``realistic``), the headline number.
+
+In the *filtered* setting every other known true answer of the query (from
+``filter_triples``, e.g. train + valid + test for the final test) is removed from the
+competition; the *raw* setting keeps them. Both are always computed when a filter is given.
+
+Filtering is vectorised: the filter is stored once as CSR (sorted query keys, offsets, flat
+answer ids); per batch the raw counts are taken over the dense score matrix and the
+contributions of the filtered candidates are gathered and subtracted with ``index_add``.
+There is no Python loop per query.
+
+Example:
+    >>> import torch
+    >>> scores = torch.tensor([[0.1, 0.9, 0.5]])
+    >>> triples = torch.tensor([[0, 0, 2]])
+    >>> scorer = PrecomputedScorer(triples, tail_scores=scores, head_scores=scores)
+    >>> res = evaluate(scorer, triples, num_entities=3)
+    >>> res.metrics(side="tail", setting="raw")["mr"]
+    2.0
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections.abc import Callable
+from typing import Protocol, runtime_checkable
+
+import torch
+from torch import Tensor
+
+from benchmarks.metrics import RankingResult
+
+__all__ = [
+    "FilterIndex",
+    "LinkScorer",
+    "PrecomputedScorer",
+    "RankingResult",
+    "TripleScorer",
+    "evaluate",
+]
+
+#: ``score_tails(h_ids[b], r_ids[b]) -> scores[b, num_entities]`` over all tails.
+TailScoreFn = Callable[[Tensor, Tensor], Tensor]
+#: ``score_heads(r_ids[b], t_ids[b]) -> scores[b, num_entities]`` over all heads.
+HeadScoreFn = Callable[[Tensor, Tensor], Tensor]
+
+
+@runtime_checkable
+class LinkScorer(Protocol):
+    """Anything that scores all candidate tails and all candidate heads of a batch."""
+
+    def score_tails(self, heads: Tensor, relations: Tensor) -> Tensor:
+        """Scores ``[b, num_entities]`` of ``(heads[i], relations[i], e)`` for every ``e``."""
+        ...
+
+    def score_heads(self, relations: Tensor, tails: Tensor) -> Tensor:
+        """Scores ``[b, num_entities]`` of ``(e, relations[i], tails[i])`` for every ``e``."""
+        ...
+
+
+def check_triples(triples: Tensor, name: str, num_entities: int, allow_empty: bool) -> Tensor:
+    """Validate a ``[n, 3]`` tensor of ``(h, r, t)`` ids and return it as a CPU long tensor.
+
+    Args:
+        triples: Candidate triples (a tensor or anything ``torch.as_tensor`` accepts).
+        name: Argument name used in error messages.
+        num_entities: Entity ids must lie in ``[0, num_entities)``.
+        allow_empty: Whether ``n == 0`` is accepted.
+
+    Returns:
+        The triples as a contiguous ``torch.long`` CPU tensor.
+
+    Raises:
+        ValueError: On a wrong shape, a non-integer dtype, no triples or an id out of range.
+    """
+    triples = torch.as_tensor(triples)
+    if triples.dim() != 2 or triples.shape[1] != 3:
+        raise ValueError(f"{name} must have shape [n, 3] (h, r, t), got {tuple(triples.shape)}")
+    if triples.dtype.is_floating_point or triples.dtype.is_complex or triples.dtype == torch.bool:
+        raise ValueError(f"{name} must hold integer ids, got dtype {triples.dtype}")
+    if triples.shape[0] == 0 and not allow_empty:
+        raise ValueError(f"{name} is empty: there is nothing to evaluate")
+    triples = triples.to(device="cpu", dtype=torch.long).contiguous()
+    if triples.numel():
+        for col, what, bound in ((0, "head", num_entities), (2, "tail", num_entities)):
+            bad = (triples[:, col] < 0) | (triples[:, col] >= bound)
+            if bool(bad.any()):
+                i = int(bad.nonzero()[0, 0])
+                raise ValueError(
+                    f"{name}[{i}] has {what} id {int(triples[i, col])} out of range "
+                    f"[0, {bound}) (num_entities={num_entities}); {int(bad.sum())} such row(s)"
+                )
+        if bool((triples[:, 1] < 0).any()):
+            i = int((triples[:, 1] < 0).nonzero()[0, 0])
+            raise ValueError(f"{name}[{i}] has negative relation id {int(triples[i, 1])}")
+    return triples
+
+
+class FilterIndex:
+    """CSR index of the known true answers of every query, for one side.
+
+    For the tail side the query key of ``(h, r, t)`` is ``h * num_relations + r`` and the
+    answer is ``t``; for the head side the key is ``t * num_relations + r`` and the answer
+    is ``h``. Duplicate triples are removed.
+
+    Args:
+        triples: ``[m, 3]`` long tensor of known true triples (already validated).
+        num_relations: Number of relations (all relation ids are smaller).
+        side: ``"tail"`` or ``"head"``.
+    """
+
+    def __init__(self, triples: Tensor, num_relations: int, side: str) -> None:
+        if side not in ("head", "tail"):
+            raise ValueError(f"side must be 'head' or 'tail', got {side!r}")
+        self.side = side
+        self.num_relations = num_relations
+        anchor, answer = (
+            (triples[:, 0], triples[:, 2]) if side == "tail" else (triples[:, 2], triples[:, 0])
+        )
+        keys = anchor * num_relations + triples[:, 1]
+        num_entities = int(answer.max()) + 1 if answer.numel() else 1
+        flat = torch.unique(keys * num_entities + answer)  # sorted, deduplicated
+        flat_keys = flat // num_entities
+        #: Flat answer ids, grouped by query key.
+        self.answers = flat % num_entities
+        #: Sorted unique query keys.
+        self.keys, counts = torch.unique_consecutive(flat_keys, return_counts=True)
+        #: ``answers[offsets[i]:offsets[i + 1]]`` are the answers of ``keys[i]``.
+        self.offsets = torch.zeros(self.keys.numel() + 1, dtype=torch.long)
+        self.offsets[1:] = torch.cumsum(counts, 0)
+
+    def query_keys(self, anchors: Tensor, relations: Tensor) -> Tensor:
+        """Query keys of a batch (anchor = head for the tail side, tail for the head side)."""
+        return anchors * self.num_relations + relations
+
+    def lookup(self, keys: Tensor, targets: Tensor) -> tuple[Tensor, Tensor]:
+        """Known true answers of a batch of queries, except each query's own target.
+
+        Args:
+            keys: ``[b]`` long query keys.
+            targets: ``[b]`` long ids of each query's own answer (kept in competition).
+
+        Returns:
+            ``(rows, cols)``: flat ``[k]`` long tensors; ``cols[j]`` is a true answer of
+            query ``rows[j]`` other than its target.
+        """
+        if self.keys.numel() == 0:
+            empty = torch.zeros(0, dtype=torch.long)
+            return empty, empty
+        pos = torch.searchsorted(self.keys, keys).clamp_max(self.keys.numel() - 1)
+        found = self.keys[pos] == keys
+        starts = self.offsets[pos]
+        counts = torch.where(found, self.offsets[pos + 1] - starts, 0)
+        total = int(counts.sum())
+        rows = torch.repeat_interleave(torch.arange(keys.numel()), counts, output_size=total)
+        first = torch.cumsum(counts, 0) - counts
+        flat = torch.arange(total) - first[rows] + starts[rows]
+        cols = self.answers[flat]
+        keep = cols != targets[rows]
+        return rows[keep], cols[keep]
+
+
+def _check_scores(scores: Tensor, batch: int, num_entities: int, side: str) -> None:
+    if not isinstance(scores, Tensor):
+        raise ValueError(f"the {side} scorer must return a torch.Tensor, got {type(scores)}")
+    if tuple(scores.shape) != (batch, num_entities):
+        raise ValueError(
+            f"the {side} scorer returned shape {tuple(scores.shape)}, expected "
+            f"[batch, num_entities] = [{batch}, {num_entities}]"
+        )
+    if not scores.dtype.is_floating_point:
+        raise ValueError(f"the {side} scorer must return floating scores, got {scores.dtype}")
+    # A NaN anywhere makes its row sum NaN: check the cheap sums, then the exact mask.
+    if bool(torch.isnan(scores.sum(1)).any()) and bool(torch.isnan(scores).any()):
+        raise ValueError(f"the {side} scorer returned NaN scores; ranks would be meaningless")
+
+
+def _rank_batch(
+    scores: Tensor, targets: Tensor, rows: Tensor | None, cols: Tensor | None
+) -> tuple[Tensor, ...]:
+    """Optimistic and pessimistic ranks: raw, then filtered when ``rows`` is given.
+
+    Raw counts are taken over the dense ``[b, num_entities]`` scores; filtered counts
+    subtract the contributions of the filtered candidates ``scores[rows, cols]``.
+    """
+    true = scores.gather(1, targets[:, None])
+    # Comparing straight into a float buffer and summing it is ~3x faster than summing a
+    # bool mask (which torch first copies to int64); 0/1 float sums are exact below 2**24.
+    exact = torch.float32 if scores.shape[1] < 2**24 else torch.float64
+    buf = torch.empty(scores.shape, dtype=exact, device=scores.device)
+    raw_opt = torch.gt(scores, true, out=buf).sum(1).long() + 1
+    raw_pes = torch.ge(scores, true, out=buf).sum(1).long()  # counts the true one itself
+    if rows is None or cols is None:
+        return raw_opt, raw_pes
+    other, true_r = scores[rows, cols], true[rows, 0]
+    filt_opt = raw_opt.index_add(0, rows, (other > true_r).long(), alpha=-1)
+    filt_pes = raw_pes.index_add(0, rows, (other >= true_r).long(), alpha=-1)
+    return raw_opt, raw_pes, filt_opt, filt_pes
+
+
+def _rank_side(
+    fn: TailScoreFn | HeadScoreFn,
+    triples: Tensor,
+    side: str,
+    index: FilterIndex | None,
+    num_entities: int,
+    batch_size: int,
+    device: torch.device | str | None,
+) -> list[Tensor]:
+    """Float64 ``[raw_opt, raw_pes(, filt_opt, filt_pes)]`` ranks of one side, batch by batch."""
+    parts: list[tuple[Tensor, ...]] = []
+    for start in range(0, triples.shape[0], batch_size):
+        h, r, t = triples[start : start + batch_size].unbind(1)
+        anchor, target = (h, t) if side == "tail" else (t, h)
+        if device is not None:
+            h, r, t = h.to(device), r.to(device), t.to(device)
+        scores = fn(h, r) if side == "tail" else fn(r, t)
+        _check_scores(scores, h.numel(), num_entities, side)
+        dev = scores.device
+        rows = cols = None
+        if index is not None:
+            rows, cols = index.lookup(index.query_keys(anchor, r.cpu()), target)
+            rows, cols = rows.to(dev), cols.to(dev)
+        parts.append(tuple(x.cpu() for x in _rank_batch(scores, target.to(dev), rows, cols)))
+    return [torch.cat(p).to(torch.float64) for p in zip(*parts, strict=True)]
+
+
+def evaluate(
+    scorer: LinkScorer | TailScoreFn,
+    triples: Tensor,
+    num_entities: int,
+    filter_triples: Tensor | None = None,
+    batch_size: int = 512,
+    *,
+    score_heads: HeadScoreFn | None = None,
+    num_relations: int | None = None,
+    device: torch.device | str | None = None,
+) -> RankingResult:
+    """Rank every head and tail of ``triples`` against all entities.
+
+    Args:
+        scorer: A :class:`LinkScorer` (with ``score_tails`` and ``score_heads``), or a tail
+            scoring function ``score_fn(h_ids, r_ids) -> [b, num_entities]`` together with
+            ``score_heads``. Higher score = better. Called under ``torch.inference_mode``
+            with ``[b]`` long id tensors.
+        triples: ``[n, 3]`` long tensor of evaluation triples ``(h, r, t)``.
+        num_entities: Number of candidate entities (width of every score row).
+        filter_triples: ``[m, 3]`` known true triples to filter (train + valid + test for the
+            final test; train + valid for validation). The evaluation triples are always
+            added. None: no filtering, only raw ranks.
+        batch_size: Queries scored at once (memory ~ ``batch_size * num_entities`` floats).
+        score_heads: Head scoring function ``(r_ids, t_ids) -> [b, num_entities]``; required
+            when ``scorer`` is a plain function.
+        num_relations: Number of relations; default ``1 + max relation id`` seen.
+        device: Device the id tensors are moved to before scoring (default: CPU). Ranks
+            are counted on the device of the returned scores and returned on the CPU.
+
+    Returns:
+        A :class:`RankingResult` with raw (and filtered) ranks of both sides.
+
+    Raises:
+        ValueError: On bad ids, shapes, sizes, or scores of the wrong shape, dtype or NaN.
+    """
+    if isinstance(num_entities, bool) or not isinstance(num_entities, int) or num_entities < 1:
+        raise ValueError(f"num_entities must be a positive int, got {num_entities!r}")
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+        raise ValueError(f"batch_size must be a positive int, got {batch_size!r}")
+    if num_relations is not None and (isinstance(num_relations, bool) or num_relations < 1):
+        raise ValueError(f"num_relations must be a positive int, got {num_relations!r}")
+    if isinstance(scorer, LinkScorer):
+        tail_fn, head_fn = scorer.score_tails, scorer.score_heads
+    elif callable(scorer):
+        if score_heads is None:
+            raise ValueError(
+                "scorer is a plain tail-scoring function: pass score_heads=(r_ids, t_ids) -> "
+                "[b, num_entities] too (both sides are always evaluated)"
+            )
+        tail_fn, head_fn = scorer, score_heads
+    else:
+        raise ValueError(f"scorer must be a LinkScorer or a callable, got {type(scorer)}")
+    triples = check_triples(triples, "triples", num_entities, allow_empty=False)
+    known = None
+    if filter_triples is not None:
+        known = check_triples(filter_triples, "filter_triples", num_entities, allow_empty=True)
+        known = torch.cat([known, triples])
+    max_rel = int((triples if known is None else known)[:, 1].max()) + 1
+    if num_relations is None:
+        num_relations = max_rel
+    elif num_relations < max_rel:
+        raise ValueError(f"relation id {max_rel - 1} is out of range [0, {num_relations})")
+
+    ranks: dict[tuple[str, str, str], Tensor] = {}
+    settings = ("raw",) if known is None else ("raw", "filtered")
+    with torch.inference_mode():
+        for side, fn in (("head", head_fn), ("tail", tail_fn)):
+            index = None if known is None else FilterIndex(known, num_relations, side)
+            counts = _rank_side(fn, triples, side, index, num_entities, batch_size, device)
+            for i, setting in enumerate(settings):
+                opt, pes = counts[2 * i], counts[2 * i + 1]
+                ranks[(setting, side, "optimistic")] = opt
+                ranks[(setting, side, "pessimistic")] = pes
+                ranks[(setting, side, "realistic")] = 0.5 * (opt + pes)
+    return RankingResult(
+        ranks=ranks,
+        relations=triples[:, 1].clone(),
+        num_entities=num_entities,
+        num_relations=num_relations,
+    )
+
+
+class TripleScorer:
+    """Adapter for models that only score triples elementwise (e.g. PyG ``KGEModel``).
+
+    Args:
+        score_hrt: ``score_hrt(h[k], r[k], t[k]) -> scores[k]`` (higher = better).
+        num_entities: Number of candidate entities.
+        max_pairs: Most triples scored in one call (memory bound).
+    """
+
+    def __init__(
+        self,
+        score_hrt: Callable[[Tensor, Tensor, Tensor], Tensor],
+        num_entities: int,
+        max_pairs: int = 1 << 20,
+    ) -> None:
+        self.score_hrt = score_hrt
+        self.num_entities = num_entities
+        self.max_pairs = max_pairs
+
+    def _score(self, anchors: Tensor, relations: Tensor, tail_side: bool) -> Tensor:
+        n = self.num_entities
+        step = max(1, self.max_pairs // n)
+        cand = torch.arange(n, device=anchors.device)
+        out = []
+        for s in range(0, anchors.numel(), step):
+            a, r = anchors[s : s + step], relations[s : s + step]
+            b = a.numel()
+            fixed, rel, other = a.repeat_interleave(n), r.repeat_interleave(n), cand.repeat(b)
+            hs, ts = (fixed, other) if tail_side else (other, fixed)
+            out.append(self.score_hrt(hs, rel, ts).reshape(b, n))
+        return torch.cat(out)
+
+    def score_tails(self, heads: Tensor, relations: Tensor) -> Tensor:
+        """Scores ``[b, num_entities]`` over all tails."""
+        return self._score(heads, relations, tail_side=True)
+
+    def score_heads(self, relations: Tensor, tails: Tensor) -> Tensor:
+        """Scores ``[b, num_entities]`` over all heads."""
+        return self._score(tails, relations, tail_side=False)
+
+
+class PrecomputedScorer:
+    """Adapter for precomputed score matrices aligned with the rows of ``triples``.
+
+    Row ``i`` of ``tail_scores`` scores every tail of query ``(h_i, r_i, ?)``; row ``i`` of
+    ``head_scores`` every head of ``(?, r_i, t_i)``. Queries are looked up by key, so rows
+    of triples that share a query must carry identical scores.
+
+    Args:
+        triples: ``[n, 3]`` long tensor the scores belong to.
+        tail_scores: ``[n, num_entities]`` float tensor.
+        head_scores: ``[n, num_entities]`` float tensor.
+
+    Raises:
+        ValueError: On mismatched shapes or inconsistent rows for one query.
+    """
+
+    def __init__(self, triples: Tensor, tail_scores: Tensor, head_scores: Tensor) -> None:
+        for name, s in (("tail_scores", tail_scores), ("head_scores", head_scores)):
+            if not isinstance(s, Tensor) or s.dim() != 2 or s.shape != tail_scores.shape:
+                raise ValueError(
+                    f"{name} must be a tensor of shape [len(triples), num_entities], the same "
+                    f"for both sides; got {tuple(getattr(s, 'shape', ()))}"
+                )
+        triples = check_triples(triples, "triples", tail_scores.shape[1], allow_empty=False)
+        n = triples.shape[0]
+        if tail_scores.shape[0] != n:
+            raise ValueError(
+                f"tail_scores must have shape [len(triples), num_entities], "
+                f"got {tuple(tail_scores.shape)} for {n} triples"
+            )
+        self._r = int(triples[:, 1].max()) + 1
+        self._tables: dict[str, tuple[Tensor, Tensor]] = {}
+        for side, anchor, s in (
+            ("tail", triples[:, 0], tail_scores),
+            ("head", triples[:, 2], head_scores),
+        ):
+            keys = anchor * self._r + triples[:, 1]
+            uniq, inverse = torch.unique(keys, return_inverse=True)
+            first = torch.full((uniq.numel(),), n, dtype=torch.long).scatter_reduce(
+                0, inverse, torch.arange(n), reduce="amin"
+            )
+            same = torch.allclose(s, s[first[inverse]], rtol=0.0, atol=0.0, equal_nan=True)
+            if not same:
+                raise ValueError(f"{side}_scores differ between rows of the same {side} query")
+            self._tables[side] = (uniq, s[first])
+
+    def _lookup(self, side: str, anchors: Tensor, relations: Tensor) -> Tensor:
+        uniq, table = self._tables[side]
+        keys = anchors * self._r + relations
+        pos = torch.searchsorted(uniq, keys).clamp_max(uniq.numel() - 1)
+        if not bool((uniq[pos] == keys).all()) or bool((relations >= self._r).any()):
+            raise ValueError(f"a {side} query has no precomputed scores")
+        return table.index_select(0, pos)
+
+    def score_tails(self, heads: Tensor, relations: Tensor) -> Tensor:
+        """Precomputed scores ``[b, num_entities]`` over all tails."""
+        return self._lookup("tail", heads, relations)
+
+    def score_heads(self, relations: Tensor, tails: Tensor) -> Tensor:
+        """Precomputed scores ``[b, num_entities]`` over all heads."""
+        return self._lookup("head", tails, relations)
+
+
+def _bench(repeats: int = 5, threads: int = 2) -> None:
+    """Time the evaluator on a synthetic graph the size of SkillKG and print the figures."""
+    torch.set_num_threads(threads)
+    num_e, num_r, n, dim = 3064, 18, 13148, 200
+    gen = torch.Generator().manual_seed(0)
+    flat = torch.randint(num_e * num_r * num_e, (2 * n,), generator=gen).unique()
+    flat = flat[torch.randperm(flat.numel(), generator=gen)[:n]]  # n distinct triples
+    triples = torch.stack([flat // (num_r * num_e), (flat // num_e) % num_r, flat % num_e], 1)
+    ent = torch.randn(num_e, dim, generator=gen) / dim**0.5
+    rel = torch.randn(num_r, dim, generator=gen)
+
+    class DistMult:
+        def score_tails(self, h: Tensor, r: Tensor) -> Tensor:
+            return (ent[h] * rel[r]) @ ent.T
+
+        def score_heads(self, r: Tensor, t: Tensor) -> Tensor:
+            return (ent[t] * rel[r]) @ ent.T
+
+    model = DistMult()
+    with torch.inference_mode():
+        pre = PrecomputedScorer(
+            triples,
+            model.score_tails(triples[:, 0], triples[:, 1]),
+            model.score_heads(triples[:, 1], triples[:, 2]),
+        )
+    for label, scorer in (
+        ("precomputed scores (evaluator only)", pre),
+        ("DistMult dim 200 (scoring included)", model),
+    ):
+        evaluate(scorer, triples, num_e, filter_triples=triples)  # warm-up
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            res = evaluate(scorer, triples, num_e, filter_triples=triples)
+            times.append(time.perf_counter() - t0)
+        times.sort()
+        print(
+            f"{label}: median {times[len(times) // 2]:.3f} s, best {times[0]:.3f} s "
+            f"({2 * n} queries, {num_e} entities, {torch.get_num_threads()} torch threads, "
+            f"{os.cpu_count()} CPUs); goal <= 0.5 s {'met' if times[0] <= 0.5 else 'NOT met'}"
+        )
+    print(res.summary())
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command line: ``python -m benchmarks.ranking --bench``."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--bench", action="store_true", help="time on a synthetic graph")
+    parser.add_argument("--threads", type=int, default=2, help="torch threads for --bench")
+    parser.add_argument("--repeats", type=int, default=5, help="timed repeats for --bench")
+    args = parser.parse_args(argv)
+    if not args.bench:
+        parser.print_help()
+        return
+    _bench(repeats=args.repeats, threads=args.threads)
+
+
+if __name__ == "__main__":
+    main()
