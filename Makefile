@@ -35,10 +35,18 @@ venv:
 leaderboard: venv
 	$(BIN)/skillkg leaderboard
 
+# The tests marked `neo4j` need the Neo4j test server: `make test` starts it when none is
+# running (and stops it again afterwards); .ci/run starts and stops it itself.
 test: venv
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/pytest
+	@started=0; \
+	if ! $(BIN)/python -m kg.neo4j_server status >/dev/null 2>&1; then \
+		$(BIN)/python -m kg.neo4j_server start >/dev/null && started=1 || exit 1; \
+	fi; \
+	$(BIN)/pytest $(PYTEST_ARGS); code=$$?; \
+	if [ $$started = 1 ]; then $(BIN)/python -m kg.neo4j_server stop >/dev/null; fi; \
+	exit $$code
 
 lint: venv
 	$(BIN)/ruff check .

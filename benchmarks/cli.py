@@ -11,12 +11,14 @@ import typer
 from benchmarks.leaderboard import leaderboard_command
 from kg.cli import kb_app
 from kg.datasets.cli import data_app
+from kg.neo4j_server.cli import neo4j_app
 
 app = typer.Typer(
     help="SkillKG-Gym: knowledge-based robotic manipulation environments and benchmarks.",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
+kb_app.add_typer(neo4j_app, name="neo4j", help="Run the Neo4j test server.")
 app.add_typer(kb_app, name="kb")
 app.add_typer(data_app, name="data", help="Fetch the SkillKG data and build splits.")
 app.command("leaderboard")(leaderboard_command)
