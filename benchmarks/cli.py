@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import typer
 
+from benchmarks.bench_cli import bench_app
 from benchmarks.leaderboard import leaderboard_command
 from kg.cli import kb_app
 from kg.datasets.cli import data_app
@@ -21,6 +22,7 @@ app = typer.Typer(
 kb_app.add_typer(neo4j_app, name="neo4j", help="Run the Neo4j test server.")
 app.add_typer(kb_app, name="kb")
 app.add_typer(data_app, name="data", help="Fetch the SkillKG data and build splits.")
+app.add_typer(bench_app, name="bench")
 app.command("leaderboard")(leaderboard_command)
 
 

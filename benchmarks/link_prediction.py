@@ -1,0 +1,281 @@
+"""Link-prediction benchmark (the paper's Table 2, measured honestly).
+
+Every agent is trained on the train split with early stopping on the validation MRR
+(filtered with train + valid), and evaluated once on the test split, filtered with
+train + valid + test, on both sides, with realistic 1-based ranks; raw ranks are reported too.
+The test split is never used for model selection.
+
+Run ``skillkg bench link-prediction --split paper --agents transe,distmult --seeds 3``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import statistics
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+import torch
+
+from benchmarks.ranking import evaluate
+
+#: The paper's Table 2 (filtered or raw is not stated), in percent.
+PAPER_TABLE2: dict[str, dict[str, float]] = {
+    "distmult": {"mrr": 34.33, "hits_at_1": 20.76, "hits_at_3": 41.38, "hits_at_10": 59.61},
+    "transe": {"mrr": 41.29, "hits_at_1": 23.70, "hits_at_3": 49.83, "hits_at_10": 72.25},
+    "line-bfs": {"mrr": 73.84, "hits_at_1": 64.31, "hits_at_3": 76.68, "hits_at_10": 88.12},
+}
+METRIC_KEYS: tuple[str, ...] = ("mrr", "hits_at_1", "hits_at_3", "hits_at_10", "mr")
+
+
+@dataclass(frozen=True)
+class IdSplit:
+    """A split mapped to integer ids.
+
+    Attributes:
+        name: ``paper``, ``clean``, ``make-drink`` or a path.
+        entities: Entity names (id = position).
+        relations: Relation names (id = position).
+        train, valid, test: ``[n, 3]`` long tensors of unique ``(h, r, t)`` ids.
+        checksums: SHA-256 of each split's sorted unique triples (by name).
+        unseen: Valid/test triples with an entity that no train triple mentions.
+    """
+
+    name: str
+    entities: tuple[str, ...]
+    relations: tuple[str, ...]
+    train: torch.Tensor
+    valid: torch.Tensor
+    test: torch.Tensor
+    checksums: dict[str, str]
+    unseen: dict[str, int]
+
+
+def _unique_names(frame: pd.DataFrame) -> list[tuple[str, str, str]]:
+    rows = zip(
+        frame["head"].astype(str),
+        frame["relation"].astype(str),
+        frame["tail"].astype(str),
+        strict=True,
+    )
+    return sorted(set(rows))
+
+
+def index_split(name: str, train: pd.DataFrame, valid: pd.DataFrame, test: pd.DataFrame) -> IdSplit:
+    """Map the unique triples of three frames to ids (entities and relations in sorted order).
+
+    Raises:
+        ValueError: If a split is empty.
+    """
+    named = {
+        "train": _unique_names(train),
+        "valid": _unique_names(valid),
+        "test": _unique_names(test),
+    }
+    for split, rows in named.items():
+        if not rows:
+            raise ValueError(f"split {name!r}: the {split} split is empty")
+    entities = sorted({e for rows in named.values() for h, _, t in rows for e in (h, t)})
+    relations = sorted({r for rows in named.values() for _, r, _ in rows})
+    eid = {e: i for i, e in enumerate(entities)}
+    rid = {r: i for i, r in enumerate(relations)}
+    tensors = {
+        split: torch.tensor([[eid[h], rid[r], eid[t]] for h, r, t in rows], dtype=torch.long)
+        for split, rows in named.items()
+    }
+    seen = {e for h, _, t in named["train"] for e in (h, t)}
+    unseen = {
+        split: sum(1 for h, _, t in named[split] if h not in seen or t not in seen)
+        for split in ("valid", "test")
+    }
+    checksums = {
+        split: hashlib.sha256("".join(f"{h}\t{r}\t{t}\n" for h, r, t in rows).encode()).hexdigest()
+        for split, rows in named.items()
+    }
+    return IdSplit(name, tuple(entities), tuple(relations), tensors["train"], tensors["valid"],
+                   tensors["test"], checksums, unseen)  # fmt: skip
+
+
+def load_split(
+    split: str, data: Path | None = None, make_drink: bool = False, seed: int = 0
+) -> IdSplit:
+    """Load ``paper``, ``clean`` or a split-layout ``PATH`` (or the make-drink KB) as ids."""
+    if make_drink:
+        return index_split("make-drink", *make_drink_frames(seed))
+    from kg.datasets import load_named_split
+
+    frames = load_named_split(split, data)
+    return index_split(split, frames.train, frames.valid, frames.test)
+
+
+def make_drink_frames(seed: int = 0) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """A leakage-free split of the make-drink knowledge base's triples."""
+    from kg.datasets import SkillKGData, make_clean_split
+    from kg.makedrink import build_make_drink_kb, default_path
+    from kg.store.export import triples_frame
+
+    kb = build_make_drink_kb()
+    frame = triples_frame(kb)
+    names = tuple(e.name for e in kb.entities())
+    relations = tuple(sorted(set(frame["relation"].astype(str))))
+    frame = frame.assign(
+        relation=pd.Categorical(frame["relation"].astype(str), categories=relations)
+    )
+    data = SkillKGData(layout="meta", path=default_path(), entities=names, relations=relations,
+                       descriptions={}, triples={"all": frame}, notes=())  # fmt: skip
+    split = make_clean_split(data, seed=seed)
+    return split.train, split.valid, split.test
+
+
+def run_agent(
+    agent: str, split: IdSplit, seed: int, config: dict[str, object] | None = None
+) -> dict[str, object]:
+    """Train one agent with one seed and evaluate it on the test split."""
+    from agents.kge import train_kge
+
+    torch.set_num_threads(2)
+    n = len(split.entities)
+    known_valid = torch.cat([split.train, split.valid])
+    known_test = torch.cat([split.train, split.valid, split.test])
+
+    def validate(model: object) -> float:
+        result = evaluate(model, split.valid, n, known_valid, num_relations=len(split.relations))
+        return float(result.metrics()["mrr"])
+
+    begin = time.perf_counter()
+    model, history = train_kge(agent, split.train, n, len(split.relations), config,
+                               validate=validate, seed=seed)  # fmt: skip
+    train_seconds = time.perf_counter() - begin
+    result = evaluate(model, split.test, n, known_test, num_relations=len(split.relations))
+    return {
+        "agent": agent,
+        "seed": seed,
+        "train_seconds": train_seconds,
+        "filtered": {side: result.metrics(side=side) for side in ("both", "head", "tail")},
+        "raw": {
+            side: result.metrics(side=side, setting="raw") for side in ("both", "head", "tail")
+        },
+        "per_relation": {
+            split.relations[rel]: values for rel, values in result.per_relation().items()
+        },
+        "history": history,
+    }
+
+
+def aggregate(runs: Sequence[dict[str, object]]) -> dict[str, dict[str, float]]:
+    """Mean and standard deviation over seeds of every metric (filtered and raw, both sides)."""
+    summary: dict[str, dict[str, float]] = {}
+    for setting in ("filtered", "raw"):
+        for key in METRIC_KEYS:
+            values = [float(run[setting]["both"][key]) for run in runs]  # type: ignore[index]
+            summary[f"{setting}/{key}"] = {
+                "mean": statistics.fmean(values),
+                "std": statistics.stdev(values) if len(values) > 1 else 0.0,
+            }
+    times = [float(run["train_seconds"]) for run in runs]  # type: ignore[arg-type]
+    summary["train_seconds"] = {"mean": statistics.fmean(times), "std": statistics.pstdev(times)}
+    return summary
+
+
+def run_benchmark(
+    split: str = "paper",
+    agents: Sequence[str] = ("transe", "distmult", "line-bfs", "rgcn"),
+    seeds: int = 3,
+    data: Path | None = None,
+    make_drink: bool = False,
+    progress: Callable[[str], None] = print,
+) -> dict[str, object]:
+    """Run every agent over ``seeds`` seeds and return the report."""
+    from benchmarks.kb_query import machine_info
+
+    if seeds < 1:
+        raise ValueError(f"seeds must be >= 1, got {seeds}")
+    ids = load_split(split, data, make_drink)
+    report: dict[str, object] = {
+        "benchmark": "link_prediction",
+        "split": ids.name,
+        "entities": len(ids.entities),
+        "relations": len(ids.relations),
+        "triples": {k: int(getattr(ids, k).shape[0]) for k in ("train", "valid", "test")},
+        "checksums": ids.checksums,
+        "unseen_entity_triples": ids.unseen,
+        "protocol": "filtered (train+valid+test), both sides, realistic ranks, 1-based; "
+        "model selection on valid MRR (filtered with train+valid)",
+        "machine": machine_info(),
+        "agents": {},
+    }
+    for agent in agents:
+        runs = []
+        for seed in range(seeds):
+            progress(f"[link prediction] {ids.name}: {agent} seed {seed}")
+            runs.append(run_agent(agent, ids, seed))
+        report["agents"][agent] = {"summary": aggregate(runs), "runs": runs}  # type: ignore[index]
+    return report
+
+
+def markdown_table(report: dict[str, object]) -> str:
+    """The results beside the paper's Table 2 (percent, mean ± std over seeds)."""
+    lines = [
+        f"Link prediction on the {report['split']} split ({report['entities']} entities; "
+        f"train/valid/test {report['triples']['train']}/{report['triples']['valid']}/"  # type: ignore[index]
+        f"{report['triples']['test']}): filtered, both sides, realistic ranks.",  # type: ignore[index]
+        "",
+        "| agent | MRR | Hits@1 | Hits@3 | Hits@10 | MR | raw MRR | train s/seed | paper MRR |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for agent, entry in report["agents"].items():  # type: ignore[union-attr]
+        s = entry["summary"]
+
+        def pct(key: str, s: dict = s) -> str:
+            return f"{100 * s[key]['mean']:.2f} ± {100 * s[key]['std']:.2f}"
+
+        paper = PAPER_TABLE2.get(agent, {}).get("mrr")
+        lines.append(
+            f"| {agent} | {pct('filtered/mrr')} | {pct('filtered/hits_at_1')} | "
+            f"{pct('filtered/hits_at_3')} | {pct('filtered/hits_at_10')} | "
+            f"{s['filtered/mr']['mean']:.1f} | {pct('raw/mrr')} | "
+            f"{s['train_seconds']['mean']:.1f} | {'—' if paper is None else f'{paper:.2f}'} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def plot(report: dict[str, object], path: Path) -> None:
+    """Bar chart of filtered MRR and Hits@k per agent with error bars over seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    agents = list(report["agents"])  # type: ignore[arg-type]
+    keys = ("mrr", "hits_at_1", "hits_at_3", "hits_at_10")
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    width = 0.8 / len(keys)
+    for k, key in enumerate(keys):
+        means = [report["agents"][a]["summary"][f"filtered/{key}"]["mean"] for a in agents]  # type: ignore[index]
+        stds = [report["agents"][a]["summary"][f"filtered/{key}"]["std"] for a in agents]  # type: ignore[index]
+        xs = [i + (k - 1.5) * width for i in range(len(agents))]
+        ax.bar(xs, means, width, yerr=stds, capsize=3, label=key)
+    ax.set_xticks(range(len(agents)), agents)
+    ax.set_ylim(0, 1)
+    ax.set_ylabel("filtered, realistic")
+    ax.set_title(f"Link prediction, {report['split']} split")
+    ax.legend(ncols=4, fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_report(report: dict[str, object], out: Path) -> list[Path]:
+    """Write the JSON report, its Markdown table and its plot beside it."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2, default=float) + "\n")
+    table = out.with_suffix(".md")
+    table.write_text(markdown_table(report))
+    figure = out.with_suffix(".png")
+    plot(report, figure)
+    return [out, table, figure]
