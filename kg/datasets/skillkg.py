@@ -19,12 +19,13 @@ Example:
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
+from kg.datasets import tsv
 from kg.datasets.fetch import default_data_dir, is_complete
 from kg.errors import DataFormatError, DataNotFoundError, SchemaError
 from kg.schema import RELATIONS, layer_of
@@ -274,49 +275,6 @@ def load_skillkg(path: Path | None = None, variant: str = "meta") -> SkillKGData
 
 
 # ----------------------------------------------------------------------- parsing helpers
-def _require(folder: Path, names: tuple[str, ...], layout: str) -> None:
-    missing = [name for name in names if not (folder / name).is_file()]
-    if missing:
-        raise DataNotFoundError(
-            f"{folder} looks like the {layout} layout but lacks {', '.join(missing)}; "
-            f"the {layout} layout needs {', '.join(names)}"
-        )
-
-
-def _rows(path: Path, columns: tuple[str, ...], rest: bool = False) -> Iterator[tuple[int, list]]:
-    """Yield ``(line number, fields)`` of a tab-separated file, checking every line.
-
-    Blank lines are skipped. With ``rest`` the last column takes the rest of the line.
-    """
-    raw = path.read_bytes()
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as error:
-        line = raw[: error.start].count(b"\n") + 1
-        raise DataFormatError(path, f"not UTF-8 text ({error.reason})", line=line) from None
-    spec = "<TAB>".join(columns)
-    for number, line in enumerate(text.split("\n"), start=1):
-        line = line.removesuffix("\r")
-        if not line.strip():
-            continue
-        fields = line.split("\t", len(columns) - 1) if rest else line.split("\t")
-        if len(fields) != len(columns):
-            raise DataFormatError(
-                path,
-                f"expected {len(columns)} tab-separated field(s) {spec}, found {len(fields)}: "
-                f"{line[:80]!r}",
-                line=number,
-            )
-        for column, value in zip(columns, fields, strict=True):
-            if not value.strip():
-                raise DataFormatError(path, f"empty {column} field ({spec})", line=number)
-        yield number, fields
-
-
-def _parse_id(value: str, path: Path, number: int) -> int:
-    if not value.isdigit():
-        raise DataFormatError(path, f"id {value!r} is not a non-negative integer", line=number)
-    return int(value)
 
 
 def _entity_name(name: str, path: Path, number: int, notes: list[str]) -> str:
@@ -340,15 +298,6 @@ def _relation_name(name: str, path: Path, number: int, notes: list[str]) -> str:
     return name
 
 
-def _first(seen: dict, key: object, path: Path, number: int, what: str) -> None:
-    """Record where ``key`` was first seen; raise if it was seen before."""
-    if key in seen:
-        raise DataFormatError(
-            path, f"duplicate {what} {key!r} (first on line {seen[key]})", line=number
-        )
-    seen[key] = number
-
-
 def _read_dict(
     path: Path, check: Callable[[str, Path, int, list[str]], str], notes: list[str]
 ) -> tuple[tuple[str, ...], dict[int, int]]:
@@ -356,20 +305,13 @@ def _read_dict(
     ids: dict[int, int] = {}
     names: dict[str, int] = {}
     rows: list[tuple[int, str]] = []
-    for number, (raw_id, name) in _rows(path, ("id", "name")):
-        ident = _parse_id(raw_id, path, number)
-        _first(ids, ident, path, number, "id")
-        _first(names, name, path, number, "name")
+    for number, (raw_id, name) in tsv.rows(path, ("id", "name")):
+        ident = tsv.parse_id(raw_id, path, number)
+        tsv.first_seen(ids, ident, path, number, "id")
+        tsv.first_seen(names, name, path, number, "name")
         rows.append((ident, check(name, path, number, notes)))
     rows.sort()
     return tuple(name for _, name in rows), {ident: pos for pos, (ident, _) in enumerate(rows)}
-
-
-def _lookup(table: dict, key: object, path: Path, number: int, what: str, source: str) -> int:
-    try:
-        return table[key]
-    except KeyError:
-        raise DataFormatError(path, f"unknown {what} {key!r} (not in {source})", number) from None
 
 
 def _read_triples(
@@ -383,11 +325,11 @@ def _read_triples(
     """Read a triple file into a categorical frame; ``entity`` maps a field to a position."""
     relation_pos = {name: pos for pos, name in enumerate(relations)}
     heads, rels, tails = [], [], []
-    for number, (head, relation, tail) in _rows(path, columns):
+    for number, (head, relation, tail) in tsv.rows(path, columns):
         if relation not in relation_pos:
             _relation_name(relation, path, number, [])
         heads.append(entity(head, number))
-        rels.append(_lookup(relation_pos, relation, path, number, "relation", source))
+        rels.append(tsv.lookup(relation_pos, relation, path, number, "relation", source))
         tails.append(entity(tail, number))
     entity_index = pd.Index(entities)
     return pd.DataFrame(
@@ -401,7 +343,7 @@ def _read_triples(
 
 # ----------------------------------------------------------------------------- layouts
 def _load_split(folder: Path) -> SkillKGData:
-    _require(folder, SPLIT_FILES, SPLIT_LAYOUT)
+    tsv.require_files(folder, SPLIT_FILES, SPLIT_LAYOUT)
     notes: list[str] = []
     entities, _ = _read_dict(folder / "entities.dict", _entity_name, notes)
     relations, _ = _read_dict(folder / "relations.dict", _relation_name, notes)
@@ -411,7 +353,7 @@ def _load_split(folder: Path) -> SkillKGData:
         path = folder / f"{split}.txt"
 
         def entity(name: str, number: int, path: Path = path) -> int:
-            return _lookup(entity_pos, name, path, number, "entity", "entities.dict")
+            return tsv.lookup(entity_pos, name, path, number, "entity", "entities.dict")
 
         frames[split] = _read_triples(
             path, TRIPLE_COLUMNS, entity, relations, "relations.dict", entities
@@ -420,23 +362,23 @@ def _load_split(folder: Path) -> SkillKGData:
 
 
 def _load_meta(folder: Path) -> SkillKGData:
-    _require(folder, META_FILES, META_LAYOUT)
+    tsv.require_files(folder, META_FILES, META_LAYOUT)
     notes: list[str] = []
     entities, id_pos = _read_dict(folder / "entity2text.txt", _entity_name, notes)
     relations = _read_relations(folder / "relations.txt", notes)
     descriptions: dict[str, str] = {}
     path = folder / "entity2textlong.txt"
     seen: dict[int, int] = {}
-    for number, (raw_id, text) in _rows(path, ("id", "description"), rest=True):
-        ident = _parse_id(raw_id, path, number)
-        name = entities[_lookup(id_pos, ident, path, number, "entity id", "entity2text.txt")]
-        _first(seen, ident, path, number, "id")
+    for number, (raw_id, text) in tsv.rows(path, ("id", "description"), rest=True):
+        ident = tsv.parse_id(raw_id, path, number)
+        name = entities[tsv.lookup(id_pos, ident, path, number, "entity id", "entity2text.txt")]
+        tsv.first_seen(seen, ident, path, number, "id")
         descriptions[name] = text.strip()
     path = folder / "gt2id.txt"
 
     def entity(raw: str, number: int) -> int:
-        ident = _parse_id(raw, path, number)
-        return _lookup(id_pos, ident, path, number, "entity id", "entity2text.txt")
+        ident = tsv.parse_id(raw, path, number)
+        return tsv.lookup(id_pos, ident, path, number, "entity id", "entity2text.txt")
 
     frame = _read_triples(
         path, ("head_id", "relation", "tail_id"), entity, relations, "relations.txt", entities
@@ -448,7 +390,7 @@ def _load_meta(folder: Path) -> SkillKGData:
 
 def _read_relations(path: Path, notes: list[str]) -> tuple[str, ...]:
     names: dict[str, int] = {}
-    for number, (name,) in _rows(path, ("relation",)):
-        _first(names, name, path, number, "relation")
+    for number, (name,) in tsv.rows(path, ("relation",)):
+        tsv.first_seen(names, name, path, number, "relation")
         _relation_name(name, path, number, notes)
     return tuple(names)
