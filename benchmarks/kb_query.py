@@ -1,7 +1,12 @@
 """Knowledge-base query benchmark: path-query time and memory by depth (the paper's Figure 5).
 
-A query of depth ``d`` starts at an entity and follows a relation path of ``d`` out-edges
-(``Make_Coffee_a.t -start-> · -next-> · -object-> ·``), returning every entity at its end.
+Two kinds of query, each of depth ``d``, start at an entity:
+
+* ``path``: follow a relation path of ``d`` out-edges
+  (``Make_Coffee_a.t -start-> · -next-> · -object-> ·``) and return every entity at its end;
+* ``reach``: return every entity within ``d`` out-hops, whatever the relations
+  (Cypher's ``(n)-[*1..d]->(m)``), a heavier query whose answer grows with the depth.
+
 The workload is drawn once, from seeded random walks over the graph, so each path exists, and
 the same queries run on every backend.
 
@@ -44,6 +49,7 @@ class DepthResult:
     """Timings of one backend at one depth.
 
     Attributes:
+        kind: ``path`` or ``reach``.
         depth: Path length in hops.
         queries: Number of distinct queries.
         runs: Timed executions (queries x repeats).
@@ -54,6 +60,7 @@ class DepthResult:
         mean_results: Mean number of entities a query returns.
     """
 
+    kind: str
     depth: int
     queries: int
     runs: int
@@ -140,23 +147,33 @@ def peak_memory_kib(
     return float(np.median(peaks)) / 1024 if peaks else 0.0
 
 
+#: Query kinds: how a backend answers a drawn query of each kind.
+KINDS: dict[str, Callable[[KnowledgeBase, PathQuery], Sequence[str]]] = {
+    "path": lambda kb, query: kb.follow(query.start, query.relations),
+    "reach": lambda kb, query: tuple(kb.k_hop(query.start, len(query.relations), "out").hops),
+}
+
+
 def benchmark_backend(
     kb: KnowledgeBase,
     workloads: dict[int, list[PathQuery]],
     repeats: int,
     progress: bool = True,
+    kind: str = "path",
 ) -> list[DepthResult]:
-    """Run every depth's workload on one backend."""
+    """Run every depth's workload of one query kind on one backend."""
+    answer = KINDS[kind]
 
     def run(query: PathQuery) -> Sequence[str]:
-        return kb.follow(query.start, query.relations)
+        return answer(kb, query)
 
     results = []
-    for depth, queries in tqdm(workloads.items(), desc="depths", disable=not progress):
+    for depth, queries in tqdm(workloads.items(), desc=kind, disable=not progress):
         seconds, mean_results = time_queries(run, queries, repeats)
         micro = seconds * 1e6
         results.append(
             DepthResult(
+                kind=kind,
                 depth=depth,
                 queries=len(queries),
                 runs=len(micro),
@@ -206,11 +223,15 @@ def run_benchmark(
     seed: int = 0,
     data: Path | None = None,
     progress: bool = True,
+    kinds: Sequence[str] = ("path", "reach"),
 ) -> dict[str, object]:
     """Run the benchmark and return a JSON-serialisable report."""
     unknown = [b for b in backends if b not in BACKENDS]
     if unknown:
         raise ValueError(f"unknown backend(s) {unknown}; available: {', '.join(BACKENDS)}")
+    unknown = [k for k in kinds if k not in KINDS]
+    if unknown:
+        raise ValueError(f"unknown query kind(s) {unknown}; available: {', '.join(KINDS)}")
     source = load_dataset(dataset, data)
     workloads = {d: sample_queries(source, d, queries, seed) for d in depths}
     report: dict[str, object] = {
@@ -226,7 +247,11 @@ def run_benchmark(
     }
     for backend in backends:
         kb = BACKENDS[backend](source)
-        rows = benchmark_backend(kb, workloads, repeats, progress)
+        rows = [
+            row
+            for kind in kinds
+            for row in benchmark_backend(kb, workloads, repeats, progress, kind)
+        ]
         report["results"][backend] = [asdict(row) for row in rows]  # type: ignore[index]
     return report
 
@@ -250,16 +275,21 @@ def format_report(report: dict[str, object]) -> str:
         f"{report['triples']} triples), {report['queries_per_depth']} queries x "
         f"{report['repeats']} runs per depth",
         "",
-        "| backend | depth | p50 (µs) | p99 (µs) | mean (µs) | peak mem (KiB) | results |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        "| backend | query | depth | p50 (µs) | p99 (µs) | mean (µs) | peak mem (KiB) | results |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
     for backend, rows in report["results"].items():  # type: ignore[union-attr]
         for row in rows:
             lines.append(
-                f"| {backend} | {row['depth']} | {row['p50_us']:.2f} | {row['p99_us']:.2f} | "
+                f"| {backend} | {row['kind']} | {row['depth']} | {row['p50_us']:.2f} | "
+                f"{row['p99_us']:.2f} | "
                 f"{row['mean_us']:.2f} | {row['peak_kib']:.2f} | {row['mean_results']:.1f} |"
             )
-    memory = {row["depth"]: row for row in report["results"].get("memory", [])}  # type: ignore[union-attr]
+    memory = {
+        row["depth"]: row
+        for row in report["results"].get("memory", [])  # type: ignore[union-attr]
+        if row["kind"] == "path"
+    }
     if memory:
         lines.append("")
         for limit, goal in MEMORY_GOALS_US.items():
@@ -267,7 +297,7 @@ def format_report(report: dict[str, object]) -> str:
             if worst is not None:
                 verdict = "met" if worst <= goal else "NOT met"
                 lines.append(
-                    f"goal memory p50 <= {goal:g} µs at <= {limit} hops: "
+                    f"goal memory p50 <= {goal:g} µs for path queries at <= {limit} hops: "
                     f"worst {worst:.2f} µs ({verdict})"
                 )
     return "\n".join(lines)
@@ -283,6 +313,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--queries", type=int, default=1000, help="queries per depth")
     parser.add_argument("--repeats", type=int, default=5, help="timed runs of each query")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--kinds", default="path,reach", help="query kinds: path, reach")
     parser.add_argument("--out", type=Path, default=None, help="write the JSON report here")
     args = parser.parse_args(argv)
     try:
@@ -294,6 +325,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             repeats=args.repeats,
             seed=args.seed,
             data=args.data,
+            kinds=[k.strip() for k in args.kinds.split(",") if k.strip()],
         )
     except (ValueError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)

@@ -108,8 +108,8 @@ def stage_kb_query(options: Options) -> StageResult:
     except DataNotFoundError:
         dataset = "make-drink"
         report = run_benchmark(dataset=dataset, queries=200, repeats=3, progress=False)
-    rows = report["results"]["memory"]  # type: ignore[index]
-    line = ", ".join(f"d{r['depth']} p50 {r['p50_us']:.1f} µs" for r in rows)
+    rows = [r for r in report["results"]["memory"] if r["kind"] == "path"]  # type: ignore[index]
+    line = "path queries " + ", ".join(f"d{r['depth']} p50 {r['p50_us']:.1f} µs" for r in rows)
     markdown = "## Knowledge-base query speed\n\n" + format_report(report) + "\n"
     return StageResult(f"KB query speed ({dataset})", "done", line, markdown, report)
 

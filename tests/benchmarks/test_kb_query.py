@@ -31,14 +31,20 @@ def test_benchmark_report(skillkg_root: Path, tmp_path: Path) -> None:
     assert code == 0
     report = json.loads(out.read_text())
     rows = report["results"]["memory"]
-    assert [r["depth"] for r in rows] == [1, 2, 3]
+    assert [(r["kind"], r["depth"]) for r in rows] == [
+        ("path", 1), ("path", 2), ("path", 3), ("reach", 1), ("reach", 2), ("reach", 3)
+    ]  # fmt: skip
     assert all(r["runs"] == 60 and 0 < r["p50_us"] <= r["p99_us"] for r in rows)
+    reach = [r["mean_results"] for r in rows if r["kind"] == "reach"]
+    assert reach == sorted(reach) and reach[0] > 1  # the reached set grows with the depth
     assert report["entities"] == 3064 and report["triples"] == 13148
 
 
 def test_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
     assert kb_query.main(["--backends", "oracle-db", "--queries", "1"]) == 2
     assert "unknown backend" in capsys.readouterr().err
+    assert kb_query.main(["--kinds", "teleport", "--queries", "1"]) == 2
+    assert "unknown query kind" in capsys.readouterr().err
     with pytest.raises(ValueError, match="positive"):
         kb_query.parse_depths("0-2")
     assert kb_query.parse_depths("1-3,6") == [1, 2, 3, 6]
