@@ -1,0 +1,437 @@
+"""Template-selection environments: choose the prior whose transfer solves a new task.
+
+One episode is one task (paper, section 6.2): the agent sees the task's knowledge-graph
+neighbourhood, picks one of the prior templates, the environment transfers the prior's action
+sequence to the task's objects (:func:`kg.transfer.transfer`), executes it and ends the episode.
+The classes differ only in the task type they sample (``TASK_TYPE``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from kg.errors import StoreError
+from kg.makedrink.model import Template
+from kg.makedrink.rules import ground_truth
+from kg.store.base import ActionStep
+from kg.transfer import sequence_matches, transfer
+from skillkg_env.envs.common import choose_task, episode_parameters, log_episode
+from skillkg_env.envs.render import SymbolicRenderer
+from skillkg_env.execution import ExecutionResult, ExecutorContext, SymbolicModel, make_executor
+from skillkg_env.observation import KGObserver, KGView, SceneLayout
+from skillkg_env.options import (
+    OptionError,
+    parse_options,
+    resolve_catalogue,
+    resolve_kb,
+    task_pool,
+)
+from skillkg_env.rewards import TEMPLATE_WEIGHTS, template_terms, total
+
+
+class TemplateSelectionEnv(gym.Env):
+    """Choose a prior template for a make-drink task; the transferred sequence is executed.
+
+    ## Description
+    The robot gets a new task (e.g. ``Pour_Coffee_e``: pour coffee e into the cup) and the
+    knowledge base of section 6.2 of the paper: ontology, the prior templates with their action
+    sequences and the test tasks' nodes only (never their sequences). It picks one prior; the
+    prior's sequence is transferred to the task's objects and executed from the task's initial
+    state. Object labels and positions are given (four fixed areas, no perception).
+
+    ## Action Space
+    ``Discrete(n_priors)`` (9 with the packaged catalogue): the index of a prior template in
+    catalogue order (``env.unwrapped.candidate_names``). Every id offers all priors, whatever
+    the task type.
+
+    ## Observation Space
+    The task's ``k_hops`` neighbourhood plus the candidate priors (see
+    :mod:`skillkg_env.observation`). ``obs_mode="dict"`` (default; SB3 ``MultiInputPolicy``):
+    ``node_features [max_nodes, F]`` float32 (F = 15 + n_priors = 24), ``node_mask
+    [max_nodes]``, ``node_id [max_nodes]`` (entity index in the KB's sorted names, -1:
+    padding or new), ``edge_index [2, max_edges]`` (head, tail), ``edge_type [max_edges]``
+    (relation id), ``edge_mask [max_edges]``, ``task_index [1]`` (always 0), ``task_type
+    [n_task_types]`` one-hot, ``candidate_index [n_priors]`` (node of each prior, -1 if
+    absent), ``candidate_mask [n_priors]``, ``object_index [n_objects]``, ``object_positions
+    [n_objects, 2]`` (m), ``object_mask [n_objects]``, ``area_positions [n_areas, 2]`` (m);
+    object slots are cup, kettle, spoon, then the task's beverage(s) (4 slots, 4 areas with
+    the packaged catalogue). ``obs_mode="graph"``: a ``spaces.Graph`` instance with the same
+    node features and relation-id edges. ``info["node_names"]`` names the nodes.
+
+    ## Rewards
+    The sum of ``info["reward_terms"]``: ``execution_success`` (weight 1.0) and
+    ``sequence_correct`` (weight 0.0); change them with ``reward_weights``.
+
+    ## Success Conditions
+    Execution succeeds when every transferred step's preconditions hold in turn and the task
+    type's goal holds at the end (symbolic execution: the knowledge's pre- and postconditions;
+    physics execution: the MuJoCo state). ``info["is_success"]``.
+
+    ## Randomizations
+    The task, drawn uniformly from the split's tasks of the env's task type with
+    ``np_random`` (or fixed with ``reset(options={"task": "Pour_Coffee_e"})``). Symbolic
+    execution is deterministic.
+
+    ## Episode End
+    Terminated after the one step (``terminated=True``); never truncated.
+
+    ## Arguments
+    ``split`` (``"test"`` default: the test templates; ``"train"``: the priors, for which the
+    right answer includes the task's own template, which is among the candidates; ``"all"``),
+    ``obs_mode``, ``execution`` (``"symbolic"``; ``"physics"`` once registered), ``kb``,
+    ``catalogue``, ``log_instances``, ``render_mode`` (``None``, ``"rgb_array"``), ``k_hops``
+    (2), ``max_nodes`` (128), ``max_edges`` (512), ``reward_weights``; see
+    :mod:`skillkg_env.options`.
+
+    ## Version History
+    * v0: initial version (symbolic execution; physics execution plugs in later).
+    """
+
+    ENV_ID: ClassVar[str] = "SkillKG/AllTasks-v0"
+    TASK_TYPE: ClassVar[str | None] = None
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(self, **kwargs: Any) -> None:
+        self.options = options = parse_options(self.ENV_ID, kwargs, TEMPLATE_WEIGHTS)
+        self.render_mode = options.render_mode
+        self.catalogue = resolve_catalogue(options.catalogue)
+        self.tasks = task_pool(self.catalogue, options.split, self.TASK_TYPE, self.ENV_ID)
+        self.candidates: tuple[Template, ...] = tuple(self.catalogue.priors())
+        if not self.candidates:
+            raise OptionError(f"{self.ENV_ID}: catalogue {self.catalogue.path} has no prior")
+        self.kb = resolve_kb(options.kb, self.catalogue, self.tasks, self.ENV_ID)
+        self.layout = SceneLayout.from_catalogue(self.catalogue)
+        self.model = SymbolicModel(self.catalogue)
+        self.observer = KGObserver(
+            self.kb,
+            self.catalogue,
+            self.layout,
+            [c.name for c in self.candidates],
+            options.k_hops,
+            options.max_nodes,
+            options.max_edges,
+        )
+        context = ExecutorContext(self.catalogue, self.kb, self.render_mode)
+        self.executor = make_executor(options.execution, context)
+        self.renderer: SymbolicRenderer | None = None
+        self.action_space = spaces.Discrete(len(self.candidates))
+        self.observation_space = (
+            self.observer.graph_space()
+            if options.obs_mode == "graph"
+            else spaces.Dict(self.observer.dict_spaces())
+        )
+        self._views: dict[str, KGView] = {}
+        self._truths: dict[str, tuple[list[ActionStep], list[str]]] = {}
+        self._transfers: dict[tuple[str, str], tuple[list[ActionStep], list[str], str | None]] = {}
+        self._task: Template | None = None
+        self._state = None
+        self._outcome: bool | None = None
+        self._done = True
+        self._seed: int | None = None
+        self._episode = -1
+
+    @property
+    def candidate_names(self) -> tuple[str, ...]:
+        """The prior template chosen by each action, in action order."""
+        return tuple(c.key for c in self.candidates)
+
+    @property
+    def task_names(self) -> tuple[str, ...]:
+        """The tasks this environment samples."""
+        return tuple(t.key for t in self.tasks)
+
+    # ------------------------------------------------------------------ API
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        """Start an episode on a new task (see the class docstring)."""
+        super().reset(seed=seed)
+        if seed is not None:
+            self._seed, self._episode = seed, 0
+        else:
+            self._episode += 1
+        task = choose_task(options, self.tasks, self.np_random, self.ENV_ID, self.options.split)
+        self._task, self._done, self._outcome = task, False, None
+        self._state = self.model.initial_state(task)
+        view = self._view(task)
+        info = {
+            "task": task.key,
+            "task_type": task.task_type,
+            "objects": self._positions(task),
+            "node_names": view.nodes,
+            "dropped_nodes": view.dropped_nodes,
+            "dropped_edges": view.dropped_edges,
+        }
+        return self._observation(view), info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        """Transfer the chosen prior to the task, execute it and end the episode."""
+        if self._task is None:
+            raise RuntimeError(f"{self.ENV_ID}: call reset() before step()")
+        if self._done:
+            raise RuntimeError(f"{self.ENV_ID}: the episode is over (one step); call reset()")
+        prior = self.candidates[self._action_index(action)]
+        task = self._task
+        seed = int(self.np_random.integers(2**31))
+        predicted, described, failure = self._transfer(prior, task)
+        truth, truth_described = self._truth(task)
+        correct = failure is None and sequence_matches(predicted, truth)
+        if failure is None:
+            result = self.executor.execute(task.name, predicted, seed=seed)
+        else:
+            result = ExecutionResult(False, failure, (), 0.0, 0.0)
+        terms = template_terms(result.success, correct, self.options.reward_weights)
+        view = self._view(task)
+        info: dict[str, Any] = {
+            "task": task.key,
+            "task_type": task.task_type,
+            "chosen_template": prior.key,
+            "predicted_sequence": list(described),
+            "ground_truth_sequence": list(truth_described),
+            "sequence_correct": correct,
+            "execution_success": result.success,
+            "is_success": result.success,
+            "failure_reason": result.failure_reason,
+            "step_outcomes": [o.as_dict() for o in result.steps],
+            "sim_time_s": result.sim_time_s,
+            "reward_terms": terms,
+        }
+        if self.options.log_instances:
+            params = episode_parameters(task, self._seed, self._episode, self._positions(task))
+            record = log_episode(
+                self.kb, prior.name, params, result, correct, self.options.execution
+            )
+            info["instance"] = record.name
+            self.refresh()
+            view = self._view(task)
+        if result.final_state is not None:
+            self._state = result.final_state
+        self._outcome, self._done = result.success, True
+        return self._observation(view), total(terms), True, False, info
+
+    def render(self) -> np.ndarray | None:
+        """An RGB picture of the state (``render_mode="rgb_array"``), else ``None``."""
+        if self.render_mode is None:
+            gym.logger.warn(f"{self.ENV_ID}: render() needs render_mode='rgb_array' at make()")
+            return None
+        frame = self.executor.render()
+        if frame is not None:
+            return frame
+        if self.renderer is None:
+            self.renderer = SymbolicRenderer(self.catalogue, self.layout)
+        task = self._task or self.tasks[0]
+        state = self._state or self.model.initial_state(task)
+        return self.renderer.draw(task, state, self._outcome)
+
+    def close(self) -> None:
+        """Release the executor."""
+        self.executor.close()
+
+    def refresh(self) -> None:
+        """Forget the cached observations and transfers.
+
+        The environment caches each task's observed neighbourhood and each (prior, task)
+        transfer; it refreshes them itself after logging an instance. Call this after changing
+        the knowledge base from outside the environment.
+        """
+        self._views.clear()
+        self._transfers.clear()
+
+    # -------------------------------------------------------------- helpers
+    def _action_index(self, action: Any) -> int:
+        if isinstance(action, np.ndarray) and action.size == 1:
+            action = action.reshape(()).item()
+        n = len(self.candidates)
+        if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
+            raise ValueError(
+                f"{self.ENV_ID}: the action must be an integer in 0..{n - 1} (a prior's index), "
+                f"got {action!r}"
+            )
+        if not 0 <= action < n:
+            choices = ", ".join(f"{i}={c.key}" for i, c in enumerate(self.candidates))
+            raise ValueError(
+                f"{self.ENV_ID}: action {int(action)} is out of range for Discrete({n}); "
+                f"use 0..{n - 1}: {choices}"
+            )
+        return int(action)
+
+    def _view(self, task: Template) -> KGView:
+        view = self._views.get(task.key)
+        if view is None:
+            view = self._views[task.key] = self.observer.view(task, self.model.initial_state(task))
+        return view
+
+    def _truth(self, task: Template) -> tuple[list[ActionStep], list[str]]:
+        if task.key not in self._truths:
+            steps = ground_truth(self.catalogue, task)
+            self._truths[task.key] = (steps, [s.describe() for s in steps])
+        return self._truths[task.key]
+
+    def _transfer(
+        self, prior: Template, task: Template
+    ) -> tuple[list[ActionStep], list[str], str | None]:
+        key = (prior.key, task.key)
+        if key not in self._transfers:
+            try:
+                steps = transfer(self.kb, prior.name, task.name)
+            except StoreError as error:
+                self._transfers[key] = ([], [], f"transfer_failed: {error}")
+            else:
+                self._transfers[key] = (steps, [s.describe() for s in steps], None)
+        return self._transfers[key]
+
+    def _observation(self, view: KGView) -> Any:
+        if self.options.obs_mode == "graph":
+            return KGObserver.graph(view)
+        return self.observer.arrays(view)
+
+    def _positions(self, task: Template) -> dict[str, list[float]]:
+        state = self.model.initial_state(task)
+        placed = {o: self.layout.locate(state, o) for o in self.layout.objects(task) if o}
+        return {name: list(xy) for name, xy in placed.items() if xy is not None}
+
+
+class PourEnv(TemplateSelectionEnv):
+    """Choose a prior for a Pour_Drink task (put a beverage into the cup).
+
+    ## Description
+    :class:`TemplateSelectionEnv` restricted to ``Pour_Drink`` tasks: 9 tests
+    (``split="test"``, default) or 3 priors (``"train"``) with the packaged catalogue.
+
+    ## Action Space
+    ``Discrete(n_priors)``: every prior template (9), of any task type.
+
+    ## Observation Space
+    As :class:`TemplateSelectionEnv` (``dict`` padded arrays or ``graph``).
+
+    ## Rewards
+    ``execution_success`` (1.0) + ``sequence_correct`` (0.0), in ``info["reward_terms"]``.
+
+    ## Success Conditions
+    The cup contains the beverage and the hand is empty after the transferred sequence.
+
+    ## Randomizations
+    The Pour_Drink task of the split, drawn with ``np_random``.
+
+    ## Episode End
+    Terminated after one step.
+
+    ## Arguments
+    As :class:`TemplateSelectionEnv`.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    ENV_ID: ClassVar[str] = "SkillKG/Pour-v0"
+    TASK_TYPE: ClassVar[str | None] = "Pour_Drink"
+
+
+class StirEnv(TemplateSelectionEnv):
+    """Choose a prior for a Stir_Drink task (mix the drink already poured into the cup).
+
+    ## Description
+    :class:`TemplateSelectionEnv` restricted to ``Stir_Drink`` tasks: 9 tests or 3 priors.
+    The task starts with the beverage poured (and hot water added for a dry one).
+
+    ## Action Space
+    ``Discrete(n_priors)``: every prior template (9), of any task type.
+
+    ## Observation Space
+    As :class:`TemplateSelectionEnv`.
+
+    ## Rewards
+    ``execution_success`` (1.0) + ``sequence_correct`` (0.0), in ``info["reward_terms"]``.
+
+    ## Success Conditions
+    The cup's content is mixed and the hand is empty.
+
+    ## Randomizations
+    The Stir_Drink task of the split, drawn with ``np_random``.
+
+    ## Episode End
+    Terminated after one step.
+
+    ## Arguments
+    As :class:`TemplateSelectionEnv`.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    ENV_ID: ClassVar[str] = "SkillKG/Stir-v0"
+    TASK_TYPE: ClassVar[str | None] = "Stir_Drink"
+
+
+class MakeDrinkEnv(TemplateSelectionEnv):
+    """Choose a prior for a Make_Drink task (beverage into the cup, hot water, mix).
+
+    ## Description
+    :class:`TemplateSelectionEnv` restricted to ``Make_Drink`` tasks: 9 tests or 3 priors.
+
+    ## Action Space
+    ``Discrete(n_priors)``: every prior template (9), of any task type.
+
+    ## Observation Space
+    As :class:`TemplateSelectionEnv`.
+
+    ## Rewards
+    ``execution_success`` (1.0) + ``sequence_correct`` (0.0), in ``info["reward_terms"]``.
+
+    ## Success Conditions
+    The cup contains the beverage and water, its content is mixed and the hand is empty.
+
+    ## Randomizations
+    The Make_Drink task of the split, drawn with ``np_random``.
+
+    ## Episode End
+    Terminated after one step.
+
+    ## Arguments
+    As :class:`TemplateSelectionEnv`.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    ENV_ID: ClassVar[str] = "SkillKG/MakeDrink-v0"
+    TASK_TYPE: ClassVar[str | None] = "Make_Drink"
+
+
+class AllTasksEnv(TemplateSelectionEnv):
+    """Choose a prior for any make-drink task: the paper's 27-test skill-transfer benchmark.
+
+    ## Description
+    :class:`TemplateSelectionEnv` over every task type: 27 tests (default), 9 priors or all 36.
+
+    ## Action Space
+    ``Discrete(n_priors)``: every prior template (9).
+
+    ## Observation Space
+    As :class:`TemplateSelectionEnv`.
+
+    ## Rewards
+    ``execution_success`` (1.0) + ``sequence_correct`` (0.0), in ``info["reward_terms"]``.
+
+    ## Success Conditions
+    The task type's goal holds after the transferred sequence.
+
+    ## Randomizations
+    The task of the split, drawn with ``np_random``.
+
+    ## Episode End
+    Terminated after one step.
+
+    ## Arguments
+    As :class:`TemplateSelectionEnv`.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    ENV_ID: ClassVar[str] = "SkillKG/AllTasks-v0"
+    TASK_TYPE: ClassVar[str | None] = None
