@@ -4,9 +4,9 @@ Stages run in order; a stage whose part is not built yet, or whose optional inpu
 data) is missing, is reported as skipped with the reason, never as a failure.
 
 Built so far: knowledge-base statistics (make-drink, and SkillKG when its data is found), the
-make-drink catalogue report (templates, priors, tests, oracle bound) and the knowledge-base
-query benchmark. Link prediction, skill transfer and environment speed arrive with their
-issues.
+make-drink catalogue report (templates, priors, tests, oracle bound), the knowledge-base
+query benchmark and the symbolic environment speed. Link prediction, skill transfer and the
+physics figures arrive with their issues.
 """
 
 from __future__ import annotations
@@ -114,6 +114,17 @@ def stage_kb_query(options: Options) -> StageResult:
     return StageResult(f"KB query speed ({dataset})", "done", line, markdown, report)
 
 
+def stage_env_speed(options: Options) -> StageResult:
+    """Episodes per second of the registered environments (symbolic execution)."""
+    from benchmarks.env_speed import format_report, run_benchmark
+
+    report = run_benchmark(episodes=200 if options.quick else 2000)
+    rows = report["symbolic"]  # type: ignore[index]
+    line = ", ".join(f"{k.split('/')[1]} {v['episodes_per_s']:.0f} ep/s" for k, v in rows.items())
+    markdown = "## Environment speed\n\n" + format_report(report) + "\n\nPhysics: not built yet.\n"
+    return StageResult("environment speed (symbolic)", "done", line, markdown, report)
+
+
 def not_built(name: str, issue: str) -> Callable[[Options], StageResult]:
     """A stage whose benchmark is not built yet."""
 
@@ -130,7 +141,7 @@ STAGES: tuple[Callable[[Options], StageResult], ...] = (
     stage_kb_query,
     not_built("link prediction", "agents and link-prediction issue"),
     not_built("skill transfer", "simulation, environment and skill-transfer issues"),
-    not_built("environment speed", "simulation and environment issues"),
+    stage_env_speed,
 )
 
 
