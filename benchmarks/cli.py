@@ -12,6 +12,7 @@ from benchmarks.bench_cli import bench_app
 from benchmarks.leaderboard import leaderboard_command
 from kg.cli import kb_app
 from kg.datasets.cli import data_app
+from kg.kb_cli import register as register_kb_commands
 from kg.neo4j_server.cli import neo4j_app
 
 app = typer.Typer(
@@ -19,6 +20,7 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
+register_kb_commands(kb_app)
 kb_app.add_typer(neo4j_app, name="neo4j", help="Run the Neo4j test server.")
 app.add_typer(kb_app, name="kb")
 app.add_typer(data_app, name="data", help="Fetch the SkillKG data and build splits.")

@@ -211,7 +211,28 @@ def load_dataset(name: str, data: Path | None) -> KnowledgeBase:
     raise ValueError(f"unknown dataset {name!r}; use skillkg or make-drink")
 
 
-BACKENDS: dict[str, Callable[[KnowledgeBase], KnowledgeBase]] = {"memory": lambda kb: kb}
+def _neo4j_backend(source: KnowledgeBase) -> KnowledgeBase:
+    """The source's knowledge in the Neo4j test server (its own namespace, replaced)."""
+    from kg.store.neo4j import Neo4jStore
+
+    return Neo4jStore.from_knowledge_base(source, namespace="bench-kb-query")
+
+
+def _rdf_backend(source: KnowledgeBase, prepared: bool = True) -> KnowledgeBase:
+    """The source's knowledge in an rdflib graph queried with SPARQL property paths."""
+    from kg.store.rdf import RdfStore
+
+    return RdfStore.from_knowledge_base(source, prepared=prepared)
+
+
+#: Backends by name: each takes the loaded embedded store and returns a store to query.
+#: ``rdf`` reuses parsed SPARQL queries; ``rdf-text`` parses the query text every time.
+BACKENDS: dict[str, Callable[[KnowledgeBase], KnowledgeBase]] = {
+    "memory": lambda kb: kb,
+    "neo4j": _neo4j_backend,
+    "rdf": _rdf_backend,
+    "rdf-text": lambda kb: _rdf_backend(kb, prepared=False),
+}
 
 
 def run_benchmark(
@@ -247,11 +268,16 @@ def run_benchmark(
     }
     for backend in backends:
         kb = BACKENDS[backend](source)
-        rows = [
-            row
-            for kind in kinds
-            for row in benchmark_backend(kb, workloads, repeats, progress, kind)
-        ]
+        try:
+            rows = [
+                row
+                for kind in kinds
+                for row in benchmark_backend(kb, workloads, repeats, progress, kind)
+            ]
+        finally:
+            if kb is not source:
+                getattr(kb, "clear", lambda: None)()
+                kb.close()
         report["results"][backend] = [asdict(row) for row in rows]  # type: ignore[index]
     return report
 

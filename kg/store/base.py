@@ -357,6 +357,8 @@ class KnowledgeBase(ABC):
             StoreError: If a relation is unknown.
         """
         self.get_entity(name)
+        for relation in relations:
+            check_relation(relation)
         frontier = {name}
         for relation in relations:
             frontier = {t for node in frontier for t in self.neighbours(node, relation)}

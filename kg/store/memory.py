@@ -141,9 +141,10 @@ class MemoryStore(KnowledgeBase):
         """
         if name not in self._entities:
             raise UnknownEntityError(name)
-        frontier = {name}
         for relation in relations:
             check_relation(relation)
+        frontier = {name}
+        for relation in relations:
             following: set[str] = set()
             for node in frontier:
                 following.update(self._out.get(node, {}).get(relation, ()))

@@ -1,23 +1,47 @@
 """Backends the store contract runs over.
 
-A backend is a factory returning an empty store. The Neo4j backend joins this list in its own
-issue; every contract test then runs over both.
+A backend is a factory returning an empty store; every contract test runs over each of them.
+The Neo4j backend gives each test its own namespace on the shared test server and deletes it
+afterwards; its tests carry the ``neo4j`` marker and need the server (see ``tests/kg/conftest``).
 """
 
 from __future__ import annotations
 
+import uuid
 from collections.abc import Callable, Iterator
 
 import pytest
 
 from kg.store import KnowledgeBase, MemoryStore
+from kg.store.neo4j import Neo4jStore
+from kg.store.rdf import RdfStore
 
-BACKENDS: dict[str, Callable[[], KnowledgeBase]] = {"memory": MemoryStore}
+
+def temporary_neo4j_store() -> Neo4jStore:
+    """A Neo4j store in a fresh namespace (the caller clears it)."""
+    return Neo4jStore(namespace=f"test-{uuid.uuid4().hex[:12]}")
 
 
-@pytest.fixture(params=sorted(BACKENDS))
+BACKENDS: dict[str, Callable[[], KnowledgeBase]] = {
+    "memory": MemoryStore,
+    "neo4j": temporary_neo4j_store,
+    "rdf": RdfStore,
+}
+#: Backends that need a server, with the marker their tests carry.
+SERVER_BACKENDS: dict[str, pytest.MarkDecorator] = {"neo4j": pytest.mark.neo4j}
+
+
+@pytest.fixture(
+    params=[pytest.param(name, marks=SERVER_BACKENDS.get(name, ())) for name in sorted(BACKENDS)]
+)
 def empty_kb(request: pytest.FixtureRequest) -> Iterator[KnowledgeBase]:
-    """An empty store of each backend."""
+    """An empty store of each backend (server backends fail or skip as the neo4j tests do)."""
+    if request.param in SERVER_BACKENDS:
+        request.getfixturevalue("neo4j_settings")
     kb = BACKENDS[request.param]()
-    yield kb
-    kb.close()
+    try:
+        yield kb
+    finally:
+        if isinstance(kb, Neo4jStore):
+            kb.clear()
+        kb.close()

@@ -149,6 +149,8 @@ def test_follow(kb: KnowledgeBase) -> None:
     assert kb.follow("Make_Coffee_a.t", ["contain", "subject"]) == ["ur5.i"]
     assert kb.follow("Make_Coffee_a.t", ["start", "typeof"]) == []
     assert kb.follow("cup.o", []) == ["cup.o"]
+    with pytest.raises(SchemaError, match="unknown relation 'holds'"):
+        kb.follow("cup.o", ["typeof", "holds"])  # checked even where the path ends early
 
 
 def test_templates_and_action_sequence(kb: KnowledgeBase) -> None:
