@@ -28,6 +28,7 @@ import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
+from urllib.parse import parse_qs, urlsplit, urlunsplit
 
 from kg.makedrink import Catalogue, build_make_drink_kb, load_catalogue
 from kg.makedrink.model import Template
@@ -105,18 +106,51 @@ def _integer(env_id: str, name: str, value: object, minimum: int) -> None:
         raise OptionError(f"{env_id}: {name}={value!r} must be an integer >= {minimum}")
 
 
+#: URI schemes of the Neo4j driver that ``kb`` accepts.
+NEO4J_SCHEMES: tuple[str, ...] = ("bolt", "bolt+s", "bolt+ssc", "neo4j", "neo4j+s", "neo4j+ssc")
+#: The Neo4j namespace the environments use unless the address names one (``?namespace=``).
+DEFAULT_NEO4J_NAMESPACE = "skillkg-env"
+
+
 def _kb(env_id: str, value: object) -> None:
     if value is None or isinstance(value, KnowledgeBase):
         return
     if isinstance(value, str):
+        scheme = urlsplit(value).scheme
+        if scheme in NEO4J_SCHEMES:
+            return
         raise OptionError(
-            f"{env_id}: kb={value!r}: knowledge-base addresses (such as 'bolt://...') are not "
-            "supported yet; pass a KnowledgeBase object, e.g. "
-            "kg.makedrink.build_make_drink_kb(include_tests='task_nodes'), or leave kb unset"
+            f"{env_id}: kb={value!r}: a knowledge-base address must be a Neo4j URI "
+            f"({', '.join(s + '://' for s in NEO4J_SCHEMES)}), e.g. 'bolt://127.0.0.1:7687'; "
+            "or pass a KnowledgeBase object, or leave kb unset for the embedded store"
         )
     raise OptionError(
-        f"{env_id}: kb must be a kg.store.KnowledgeBase or None, got {type(value).__name__}"
+        f"{env_id}: kb must be a kg.store.KnowledgeBase, a Neo4j URI or None, "
+        f"got {type(value).__name__}"
     )
+
+
+def open_kb_address(address: str, catalogue: Catalogue) -> KnowledgeBase:
+    """Open a Neo4j knowledge base from ``bolt://host:port[?namespace=NAME]``.
+
+    User and password come from ``SKILLKG_NEO4J_USER`` / ``SKILLKG_NEO4J_PASSWORD`` (or the
+    running test server's settings). A namespace that holds nothing yet is filled with the
+    make-drink knowledge (test templates as task nodes only), so the first environment on a
+    fresh server builds it and later ones reuse it.
+    """
+    from kg.store.neo4j import Neo4jStore
+
+    parts = urlsplit(address)
+    namespace = parse_qs(parts.query).get("namespace", [DEFAULT_NEO4J_NAMESPACE])[0]
+    uri = urlunsplit((parts.scheme, parts.netloc, parts.path, "", ""))
+    store = Neo4jStore(uri=uri, namespace=namespace)
+    try:
+        if store.stats().entities == 0:
+            build_make_drink_kb(catalogue, kb=store, include_tests="task_nodes")
+    except BaseException:
+        store.close()
+        raise
+    return store
 
 
 def _catalogue(env_id: str, value: object) -> None:
@@ -225,12 +259,15 @@ def task_pool(
 
 
 def resolve_kb(
-    kb: KnowledgeBase | None,
+    kb: KnowledgeBase | str | None,
     catalogue: Catalogue,
     tasks: Sequence[Template],
     env_id: str,
 ) -> KnowledgeBase:
-    """The knowledge base an environment observes: built from the catalogue, or checked.
+    """The knowledge base an environment observes: built from the catalogue, opened, or checked.
+
+    ``kb`` may be a store, a Neo4j address (see :func:`open_kb_address`) or ``None`` (the
+    embedded store built from the catalogue).
 
     A given store must hold every prior template with its action sequence and every task's
     node, and no test template's action sequence (that would leak the answer).
@@ -240,6 +277,8 @@ def resolve_kb(
     """
     if kb is None:
         return build_make_drink_kb(catalogue, include_tests="task_nodes")
+    if isinstance(kb, str):
+        kb = open_kb_address(kb, catalogue)
     hint = "build it with kg.makedrink.build_make_drink_kb(catalogue, include_tests='task_nodes')"
     for prior in catalogue.priors():
         if not kb.has_entity(prior.name) or not kb.neighbours(prior.name, "start"):

@@ -11,6 +11,9 @@ from pathlib import Path
 
 import pytest
 
+#: Fixtures of the Neo4j test server (``neo4j_settings``, ``neo4j_driver``) for every package.
+pytest_plugins = ["tests.neo4j_fixtures"]
+
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DATA_ROOT = REPO_ROOT.parent / "shared" / "datasets" / "skillkg"
 

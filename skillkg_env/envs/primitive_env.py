@@ -97,6 +97,7 @@ class MakeDrinkPrimitivesEnv(gym.Env):
         self.render_mode = options.render_mode
         self.catalogue = catalogue = resolve_catalogue(options.catalogue)
         self.tasks = task_pool(catalogue, options.split, None, self.ENV_ID)
+        self._owns_kb = isinstance(options.kb, str)  # opened from an address: closed here
         self.kb = resolve_kb(options.kb, catalogue, self.tasks, self.ENV_ID)
         self.layout = SceneLayout.from_catalogue(catalogue)
         self.model = SymbolicModel(catalogue)
@@ -222,8 +223,10 @@ class MakeDrinkPrimitivesEnv(gym.Env):
         return self.renderer.draw(task, state, True if self._done and self._task else None)
 
     def close(self) -> None:
-        """Release the executor."""
+        """Release the executor (and the knowledge base, if opened from an address)."""
         self.executor.close()
+        if self._owns_kb:
+            self.kb.close()
 
     # -------------------------------------------------------------- helpers
     def _check_action(self, action: Any) -> tuple[int, int, int]:

@@ -103,6 +103,7 @@ class TemplateSelectionEnv(gym.Env):
         self.candidates: tuple[Template, ...] = tuple(self.catalogue.priors())
         if not self.candidates:
             raise OptionError(f"{self.ENV_ID}: catalogue {self.catalogue.path} has no prior")
+        self._owns_kb = isinstance(options.kb, str)  # opened from an address: closed here
         self.kb = resolve_kb(options.kb, self.catalogue, self.tasks, self.ENV_ID)
         self.layout = SceneLayout.from_catalogue(self.catalogue)
         self.model = SymbolicModel(self.catalogue)
@@ -228,8 +229,10 @@ class TemplateSelectionEnv(gym.Env):
         return self.renderer.draw(task, state, self._outcome)
 
     def close(self) -> None:
-        """Release the executor."""
+        """Release the executor (and the knowledge base, if opened from an address)."""
         self.executor.close()
+        if self._owns_kb:
+            self.kb.close()
 
     def refresh(self) -> None:
         """Forget the cached observations and transfers.

@@ -106,9 +106,11 @@ def test_bad_values_say_what_is_allowed(kwarg: str, value: object, expected: str
     assert kwarg in str(error.value)
 
 
-def test_kb_addresses_are_not_supported_yet() -> None:
-    with pytest.raises(OptionError, match="not supported yet"):
-        gym.make("SkillKG/AllTasks-v0", kb="bolt://localhost:7687")
+def test_kb_addresses_must_be_neo4j_uris() -> None:
+    with pytest.raises(OptionError, match="must be a Neo4j URI"):
+        gym.make("SkillKG/AllTasks-v0", kb="sqlite:///kb.db")
+    with pytest.raises(OptionError, match="KnowledgeBase, a Neo4j URI or None"):
+        gym.make("SkillKG/AllTasks-v0", kb=42)
 
 
 def test_physics_execution_is_not_available_yet() -> None:

@@ -1,4 +1,4 @@
-"""Fixtures for the knowledge-graph tests: a running Neo4j server.
+"""Fixtures of the tests that need a running Neo4j server (registered in tests/conftest.py).
 
 Tests that need Neo4j are marked ``@pytest.mark.neo4j`` and take :func:`neo4j_settings` (or
 :func:`neo4j_driver`). Where to connect comes from ``SKILLKG_NEO4J_URI`` / ``_USER`` /
