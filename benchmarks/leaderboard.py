@@ -92,25 +92,46 @@ def stage_skillkg(options: Options) -> StageResult:
     return StageResult("SkillKG statistics", "done", line, skillkg_report(meta, split), data)
 
 
-def stage_kb_query(options: Options) -> StageResult:
-    """Path-query speed of the embedded store (the paper's Figure 5)."""
-    from benchmarks.kb_query import format_report, run_benchmark
+def neo4j_available() -> tuple[bool, str]:
+    """Whether a Neo4j server answers with the configured settings, and why not."""
+    from kg.neo4j_server import check_bolt, connection_settings
 
+    try:
+        settings = connection_settings()
+        check_bolt(settings.uri, settings.user, settings.password, timeout_s=5.0)
+    except Exception as error:  # any failure means: skip Neo4j, and say why
+        return False, f"no Neo4j server answers ({' '.join(str(error).split())[:160]})"
+    return True, ""
+
+
+def stage_kb_query(options: Options) -> StageResult:
+    """Path-query speed of the embedded store, Neo4j (when a server answers) and RDF (Fig. 5)."""
+    from benchmarks.kb_query import format_report, plot, run_benchmark
+
+    backends = ["memory", "rdf", "rdf-text"]
+    ok, why = neo4j_available()
+    if ok:
+        backends.insert(1, "neo4j")
+    size = {"queries": 50, "repeats": 1} if options.quick else {"queries": 500, "repeats": 3}
     dataset = "skillkg"
     try:
-        report = run_benchmark(
-            dataset=dataset,
-            queries=200 if options.quick else 1000,
-            repeats=3 if options.quick else 5,
-            data=options.data,
-            progress=False,
-        )
+        report = run_benchmark(dataset, backends, data=options.data, progress=False, **size)
     except DataNotFoundError:
         dataset = "make-drink"
-        report = run_benchmark(dataset=dataset, queries=200, repeats=3, progress=False)
+        report = run_benchmark(dataset, backends, progress=False, **size)
     rows = [r for r in report["results"]["memory"] if r["kind"] == "path"]  # type: ignore[index]
-    line = "path queries " + ", ".join(f"d{r['depth']} p50 {r['p50_us']:.1f} µs" for r in rows)
-    markdown = "## Knowledge-base query speed\n\n" + format_report(report) + "\n"
+    line = "memory path queries " + ", ".join(f"d{r['depth']} {r['p50_us']:.1f} µs" for r in rows)
+    if not ok:
+        line += f"; Neo4j skipped: {why}"
+    figure = options.out / "kb_query.png"
+    plot(report, figure)
+    markdown = (
+        "## Knowledge-base query speed\n\n"
+        + format_report(report)
+        + (f"\n\nNeo4j skipped: {why}; start it with `skillkg kb neo4j start`." if not ok else "")
+        + f"\n\n![query time by depth]({figure.name})\n"
+    )
+    report["neo4j_skipped"] = why
     return StageResult(f"KB query speed ({dataset})", "done", line, markdown, report)
 
 

@@ -30,6 +30,8 @@ def test_benchmark_report(skillkg_root: Path, tmp_path: Path) -> None:
     code = kb_query.main([*args, "--out", str(out)])
     assert code == 0
     report = json.loads(out.read_text())
+    assert out.with_suffix(".png").stat().st_size > 0
+    assert "| memory | path | 1 |" in out.with_suffix(".md").read_text()
     rows = report["results"]["memory"]
     assert [(r["kind"], r["depth"]) for r in rows] == [
         ("path", 1), ("path", 2), ("path", 3), ("reach", 1), ("reach", 2), ("reach", 3)
@@ -48,3 +50,18 @@ def test_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(ValueError, match="positive"):
         kb_query.parse_depths("0-2")
     assert kb_query.parse_depths("1-3,6") == [1, 2, 3, 6]
+
+
+@pytest.mark.neo4j
+def test_three_backends_give_the_same_answers(meta_kb: MemoryStore, neo4j_settings: object) -> None:
+    queries = kb_query.sample_queries(meta_kb, 3, 40, seed=3)
+    for name in ("neo4j", "rdf"):
+        other = kb_query.BACKENDS[name](meta_kb)
+        try:
+            for query in queries:
+                assert other.follow(query.start, query.relations) == meta_kb.follow(
+                    query.start, query.relations
+                )
+        finally:
+            getattr(other, "clear", lambda: None)()
+            other.close()
