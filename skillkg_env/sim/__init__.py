@@ -12,12 +12,21 @@ Modules, kept apart in dm_control style:
 * :mod:`~skillkg_env.sim.control`: trajectory tracking in physics.
 
 Offscreen rendering needs ``MUJOCO_GL`` set before mujoco is first imported; importing this
-package sets it to ``egl`` unless the caller chose another backend.
+package sets it to ``egl`` unless the caller chose another backend, and loads Triton (if
+installed) before the GL libraries, which otherwise crash the process together.
 """
 
+import contextlib
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+# Mesa's EGL and OSMesa drivers (loaded by dm_control's renderer) and Triton (loaded by torch's
+# compiler stack, which torch_geometric imports) both carry LLVM: loading Triton after Mesa
+# crashes the process with a segmentation fault, loading it first is fine. So Triton, when it
+# is installed, is loaded here, before any GL library.
+with contextlib.suppress(ImportError):
+    import triton  # noqa: F401
 
 from skillkg_env.sim.control import TrackResult, hold, track
 from skillkg_env.sim.ik import CartesianPath, IKResult, IKSolver, solve_ik, top_down_quat
