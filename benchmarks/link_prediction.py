@@ -162,7 +162,7 @@ def run_agent(
         "per_relation": {
             split.relations[rel]: values for rel, values in result.per_relation().items()
         },
-        "history": history,
+        "history": history.as_dict(),
     }
 
 
