@@ -26,6 +26,14 @@ class PatternMatchingAgent(Agent):
 
     name = "pattern"
 
+    def __init__(self, seed: int = 0) -> None:
+        """Create the agent.
+
+        Args:
+            seed: Accepted for the registry's uniform interface; the agent is deterministic.
+        """
+        self.seed = seed
+
     def fit(self, kb: KnowledgeBase) -> PatternMatchingAgent:
         """Nothing to learn: the agent queries the graph at choice time."""
         return self

@@ -75,7 +75,12 @@ def skill_transfer(
         )
         raise typer.Exit(code=2)
     try:
-        report = run_symbolic(make_agent, _agents(agents), seeds, progress=typer.echo)
+        report = run_symbolic(
+            lambda name, seed: make_agent(name, seed=seed),
+            _agents(agents),
+            seeds,
+            progress=typer.echo,
+        )
     except (KGError, ValueError) as error:
         typer.secho(f"error: {error}", err=True, fg=typer.colors.RED)
         raise typer.Exit(code=2) from error

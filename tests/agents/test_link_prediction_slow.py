@@ -1,0 +1,60 @@
+"""Long runs on the published SkillKG split (``-m slow``): the link-prediction goals.
+
+Each model trains with its default config (about a minute on two cores) and is ranked by the
+benchmark's evaluator: filtered, realistic, both sides, test filtered with train+valid+test,
+model selection on valid only.
+"""
+
+import pytest
+import torch
+
+from agents.kge import LineBFSConfig, fit_line_bfs, train_kge
+from benchmarks.ranking import evaluate
+from kg.datasets import load_named_split
+
+pytestmark = [pytest.mark.slow, pytest.mark.skillkg_data]
+
+#: Lowest test MRR accepted per model (the paper's Table 2: 0.4129, 0.3433, 0.7384).
+GOALS = {"transe": 0.55, "distmult": 0.50, "rgcn": 0.50, "line-bfs": 0.7384}
+RESULTS: dict[str, float] = {}
+
+
+def _ids(frame):
+    return torch.tensor(
+        list(zip(*(frame[c].cat.codes for c in ("head", "relation", "tail")), strict=True))
+    )
+
+
+@pytest.fixture(scope="module")
+def paper(skillkg_root):
+    split = load_named_split("paper", skillkg_root)
+    num_entities = len(split.train["head"].cat.categories)
+    num_relations = len(split.train["relation"].cat.categories)
+    return (*map(_ids, split), num_entities, num_relations)
+
+
+@pytest.mark.parametrize("name", list(GOALS))
+def test_default_config_reaches_the_goal_on_the_paper_split(name, paper):
+    train, valid, test, num_entities, num_relations = paper
+    known = torch.cat([train, valid])
+
+    def validate(model):
+        return evaluate(model, valid, num_entities, filter_triples=known).metrics()["mrr"]
+
+    model, history = train_kge(name, train, num_entities, num_relations, validate=validate)
+    result = evaluate(model, test, num_entities, filter_triples=torch.cat([known, test]))
+    RESULTS[name] = result.metrics()["mrr"]
+    assert history.seconds < 75
+    assert RESULTS[name] >= GOALS[name]
+
+
+def test_best_model_reaches_080():
+    if len(RESULTS) < len(GOALS):
+        pytest.skip("needs every model of the goal tests in this session")
+    assert max(RESULTS.values()) >= 0.80
+
+
+def test_line_bfs_throughput(paper):
+    train = paper[0]
+    _, stats = fit_line_bfs(train[:, [0, 2]].T, paper[3], LineBFSConfig(samples=2_000_000))
+    assert stats["samples_per_s"] >= 500_000
