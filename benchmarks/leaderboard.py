@@ -3,10 +3,12 @@
 Stages run in order; a stage whose part is not built yet, or whose optional input (the SkillKG
 data) is missing, is reported as skipped with the reason, never as a failure.
 
-Built so far: knowledge-base statistics (make-drink, and SkillKG when its data is found), the
+Stages: knowledge-base statistics (make-drink, and SkillKG when its data is found), the
 make-drink catalogue report (templates, priors, tests, oracle bound), the knowledge-base
-query benchmark and the symbolic environment speed. Link prediction, skill transfer and the
-physics figures arrive with their issues.
+query benchmark (embedded, RDF, and Neo4j when a server answers), link prediction
+(make-drink, and SkillKG's paper and leakage-free splits), skill transfer judged on the
+action sequences, the RL baselines and the symbolic environment speed. Physical execution
+joins with the simulation issue.
 """
 
 from __future__ import annotations
@@ -108,7 +110,7 @@ def stage_kb_query(options: Options) -> StageResult:
     """Path-query speed of the embedded store, Neo4j (when a server answers) and RDF (Fig. 5)."""
     from benchmarks.kb_query import format_report, plot, run_benchmark
 
-    backends = ["memory", "rdf", "rdf-text"]
+    backends = ["memory", "rdf"] if options.quick else ["memory", "rdf", "rdf-text"]
     ok, why = neo4j_available()
     if ok:
         backends.insert(1, "neo4j")
@@ -146,22 +148,82 @@ def stage_env_speed(options: Options) -> StageResult:
     return StageResult("environment speed (symbolic)", "done", line, markdown, report)
 
 
-def not_built(name: str, issue: str) -> Callable[[Options], StageResult]:
-    """A stage whose benchmark is not built yet."""
+def stage_link_prediction(options: Options) -> StageResult:
+    """Link prediction (Table 2): make-drink always; SkillKG's paper and clean splits if found."""
+    from benchmarks import link_prediction as lp
 
-    def stage(options: Options) -> StageResult:
-        return StageResult(name, "not built", f"not built yet ({issue})")
+    agents = ("transe", "distmult") if options.quick else ("transe", "distmult", "line-bfs", "rgcn")
+    seeds = 1 if options.quick else 3
+    splits: list[tuple[str, bool]] = [("make-drink", True)]
+    skipped = ""
+    try:
+        from kg.datasets import resolve_data_root
 
-    stage.__doc__ = f"{name}: not built yet."
-    return stage
+        resolve_data_root(options.data)
+        splits += [] if options.quick else [("paper", False), ("clean", False)]
+    except DataNotFoundError as error:
+        skipped = f"SkillKG splits skipped: {error}"
+    sections, data, summary = [], {}, []
+    for split, make_drink in splits:
+        report = lp.run_benchmark(split, agents, seeds, options.data, make_drink, progress=_quiet)
+        lp.write_report(report, options.out / "link_prediction" / f"{split}.json")
+        data[split] = {a: e["summary"] for a, e in report["agents"].items()}  # type: ignore[union-attr]
+        best = max(data[split].items(), key=lambda item: item[1]["filtered/mrr"]["mean"])
+        summary.append(f"{split}: best {best[0]} MRR {100 * best[1]['filtered/mrr']['mean']:.1f}")
+        sections.append(lp.markdown_table(report))
+    line = "; ".join(summary) + (f"; {skipped}" if skipped else "")
+    markdown = (
+        "## Link prediction\n\n" + "\n".join(sections) + (f"\n{skipped}\n" if skipped else "")
+    )
+    return StageResult("link prediction", "done", line, markdown, data)
+
+
+def stage_skill_transfer(options: Options) -> StageResult:
+    """Skill transfer, action sequences only (Table 3, first column)."""
+    from agents.registry import make_agent
+    from benchmarks.skill_transfer import markdown_table, run_symbolic
+
+    agents = ["pattern", "transe", "distmult", "line-bfs", "rgcn"]
+    report = run_symbolic(
+        lambda name, seed: make_agent(name, seed=seed),
+        agents,
+        seeds=1 if options.quick else 3,
+        progress=_quiet,
+    )
+    path = options.out / "skill_transfer_symbolic.json"
+    path.write_text(json.dumps(report, indent=2) + "\n")
+    accuracy = {a: e["sequence_accuracy"]["mean"] for a, e in report["agents"].items()}  # type: ignore[union-attr]
+    line = ", ".join(f"{a} {100 * v:.1f}%" for a, v in accuracy.items())
+    markdown = (
+        "## Skill transfer (action sequences; physical execution not built yet)\n\n"
+        + markdown_table(report)
+    )
+    return StageResult("skill transfer (sequences)", "done", line, markdown, {"accuracy": accuracy})
+
+
+def stage_rl(options: Options) -> StageResult:
+    """Stable-Baselines3 baselines on the template and primitive environments (symbolic)."""
+    from benchmarks.rl_baselines import markdown_table, run_rl_baselines
+
+    report = run_rl_baselines(
+        options.quick, 1 if options.quick else 3, options.out / "rl", progress=_quiet
+    )
+    table = markdown_table(report)
+    line = f"see rl/ ({len(report.get('template_selection', {}))} template-selection agents)"
+    return StageResult("RL baselines", "done", line, "## RL baselines\n\n" + table, report)
+
+
+def _quiet(message: str) -> None:
+    """Progress lines of inner benchmarks go to the log, not between the stage bars."""
 
 
 STAGES: tuple[Callable[[Options], StageResult], ...] = (
     stage_make_drink,
     stage_skillkg,
     stage_kb_query,
-    not_built("link prediction", "agents and link-prediction issue"),
-    not_built("skill transfer", "simulation, environment and skill-transfer issues"),
+    stage_link_prediction,
+    stage_skill_transfer,
+    stage_rl,
     stage_env_speed,
 )
 

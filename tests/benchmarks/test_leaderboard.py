@@ -27,7 +27,7 @@ def test_quick_leaderboard(skillkg_root: Path, tmp_path: Path) -> None:
     page = (out / "LEADERBOARD.md").read_text()
     assert "| make-drink knowledge | done |" in page
     assert "| SkillKG statistics | done |" in page
-    assert "| link prediction | not built |" in page
+    assert "| link prediction | done |" in page
     assert "| environment speed (symbolic) | done |" in page
     assert "Make_Coffee_a" in page and "100.00%" in page
     stages = {s["name"]: s for s in json.loads((out / "leaderboard.json").read_text())["stages"]}
