@@ -24,6 +24,7 @@ from kg.store.base import (
     merged,
     validate_batch,
 )
+from kg.store.search import bfs_hops, unwind_path
 
 _Adjacency = dict[str, dict[str, list[str]]]
 
@@ -160,18 +161,7 @@ class MemoryStore(KnowledgeBase):
         check_direction(direction)
         if k < 0:
             raise StoreError(f"k must be >= 0, got {k}")
-        hops = {name: 0}
-        frontier = [name]
-        for depth in range(1, k + 1):
-            following = []
-            for node in frontier:
-                for neighbour in self._adjacent(node, direction):
-                    if neighbour not in hops:
-                        hops[neighbour] = depth
-                        following.append(neighbour)
-            frontier = following
-            if not frontier:
-                break
+        hops = bfs_hops(name, k, lambda node: self._adjacent(node, direction))
         triples = [
             Triple(head, relation, tail)
             for head in hops
@@ -202,10 +192,7 @@ class MemoryStore(KnowledgeBase):
                     continue
                 parent[neighbour] = node
                 if neighbour == target:
-                    path = [neighbour]
-                    while parent[path[-1]] is not None:
-                        path.append(parent[path[-1]])  # type: ignore[arg-type]
-                    return path[::-1]
+                    return unwind_path(parent, target)
                 queue.append(neighbour)
         return None
 

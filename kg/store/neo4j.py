@@ -49,6 +49,7 @@ from kg.store.neo4j_connection import (
     run_query,
 )
 from kg.store.neo4j_write import ImportSummary, write_batches
+from kg.store.search import unwind_path
 
 __all__ = [
     "ImportSummary",
@@ -314,10 +315,7 @@ class Neo4jStore(KnowledgeBase):
                         continue
                     parent[neighbour] = node
                     if neighbour == target:
-                        path = [neighbour]
-                        while parent[path[-1]] is not None:
-                            path.append(parent[path[-1]])  # type: ignore[arg-type]
-                        return path[::-1]
+                        return unwind_path(parent, target)
                     following.append(neighbour)
             frontier = following
         return None
