@@ -85,6 +85,7 @@ class TransEConfig(KGEConfig):
     ``squared`` trains and scores with ``||.||_p^p`` (the same ranking as the plain distance).
     """
 
+    dim: int = 100
     p_norm: float = 2.0
     normalize: bool = False
     squared: bool = False
@@ -118,7 +119,7 @@ class LineBFSTransEConfig(TransEConfig):
     """LINE-BFS pretraining, then TransE with 1-N cross-entropy (paper section 5.2).
 
     Attributes:
-        line: LINE-BFS hyperparameters (its ``dim`` is set to the TransE ``dim``).
+        line: LINE-BFS hyperparameters (its ``dim`` is ignored: the TransE ``dim`` is used).
         init_scale: Mean norm of the initial entity vectors; default: TransE's init.
     """
 
@@ -129,7 +130,6 @@ class LineBFSTransEConfig(TransEConfig):
         super().__post_init__()
         if isinstance(self.line, dict):
             self.line = LineBFSConfig(**self.line)
-        self.line.dim = self.dim
 
 
 #: Model name -> its config class.

@@ -200,6 +200,43 @@ class LineBFS(torch.nn.Module):
             total = total - F.logsigmoid(pos).mean() - F.logsigmoid(-negs).sum(-1).mean()
         return total
 
+    @torch.no_grad()
+    def accumulate_grad(self, src: Tensor, dst: Tensor, neg: Tensor) -> Tensor:
+        """Set ``.grad`` of every parameter to the analytic gradient of :meth:`loss`.
+
+        The same gradient autograd gives, written out (``d/ds -log s(s) = s(s) - 1``): about
+        twice as fast, since no graph is built and no gather is repeated. Arguments as
+        :meth:`loss`.
+
+        Returns:
+            The loss value (a scalar tensor without graph).
+        """
+        groups, size = neg.shape[0], src.numel()
+        if size % groups:
+            raise ValueError(f"{groups} negative groups do not divide {size} pairs")
+        params = (self.first, self.second, self.context)
+        grads = [torch.zeros_like(p) for p in params]
+        total = src.new_zeros((), dtype=self.first.dtype)
+        for vi, ci in ((0, 0), (1, 2)):
+            vertex, context = params[vi], params[ci]
+            if not vertex.shape[1]:
+                continue
+            u, c = vertex.index_select(0, src), context.index_select(0, dst)
+            n = context.index_select(0, neg.reshape(-1)).view(groups, neg.shape[1], -1)
+            pos = torch.einsum("bd,bd->b", u, c)
+            u3 = u.view(groups, size // groups, -1)
+            negs = torch.bmm(u3, n.mT)  # [G, B / G, K]
+            total -= F.logsigmoid(pos).mean() + F.logsigmoid(-negs).sum(-1).mean()
+            g_pos = (torch.sigmoid(pos) - 1.0) / size
+            g_neg = torch.sigmoid(negs) / size
+            g_u = torch.baddbmm((g_pos[:, None] * c).view_as(u3), g_neg, n).view_as(u)
+            grads[vi].index_add_(0, src, g_u)
+            grads[ci].index_add_(0, dst, g_pos[:, None] * u)
+            grads[ci].index_add_(0, neg.reshape(-1), torch.bmm(g_neg.mT, u3).flatten(0, 1))
+        for param, grad in zip(params, grads, strict=True):
+            param.grad = grad
+        return total
+
     def embedding(self) -> Tensor:
         """Entity embeddings ``[N, dim]``: the (normalised) first- and second-order halves."""
         halves = [h for h in (self.first, self.second) if h.shape[1]]
@@ -279,8 +316,7 @@ def fit_line_bfs(
     for _ in range(steps):
         pick = pair_sampler.sample((config.batch_size,), generator)
         neg = negatives.sample((groups, config.negatives), generator)
-        optimizer.zero_grad(set_to_none=True)
-        model.loss(src[pick], dst[pick], neg).backward()
+        model.accumulate_grad(src[pick], dst[pick], neg)
         optimizer.step()
     seconds = time.perf_counter() - start
     samples = steps * config.batch_size

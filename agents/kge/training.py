@@ -10,6 +10,7 @@ benchmark passes its own ``validate``; agents use :mod:`agents.kge.validation`.
 
 Example:
     >>> import torch
+    >>> from agents.kge import DistMultConfig
     >>> triples = torch.tensor([[0, 0, 1], [1, 0, 2], [2, 0, 0]])
     >>> model, history = train_kge("distmult", triples, 3, 1, DistMultConfig(epochs=2))
     >>> model.score_tails(torch.tensor([0]), torch.tensor([0])).shape
@@ -19,6 +20,7 @@ Example:
 from __future__ import annotations
 
 import copy
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -229,7 +231,8 @@ def _train(
     history = History()
     model = build_model(name, num_entities, num_relations, config, graph=train)
     if name == "line-bfs":
-        line, history.pretrain = fit_line_bfs(train[:, [0, 2]].T, num_entities, config.line, seed)
+        line_config = dataclasses.replace(config.line, dim=config.dim)
+        line, history.pretrain = fit_line_bfs(train[:, [0, 2]].T, num_entities, line_config, seed)
         model.init_entities(line.embedding(), scale=config.init_scale)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     best_state, best, since_best, losses = None, float("-inf"), 0, []
@@ -239,6 +242,8 @@ def _train(
         model.train()
         order = torch.randperm(train.shape[0], generator=generator)
         for begin in range(0, order.numel(), config.batch_size):
+            if time.perf_counter() - start > config.time_budget:
+                break
             optimizer.zero_grad(set_to_none=True)
             loss = _batch_loss(model, train[order[begin : begin + config.batch_size]], config)
             loss.backward()
@@ -253,7 +258,8 @@ def _train(
             with torch.no_grad():
                 mrr = float(validate(model))
         elapsed = time.perf_counter() - start
-        history.records.append(EpochRecord(epoch, sum(losses) / max(len(losses), 1), mrr, elapsed))
+        mean_loss = sum(losses) / len(losses) if losses else float("nan")
+        history.records.append(EpochRecord(epoch, mean_loss, mrr, elapsed))
         losses = []
         bar.set_postfix(loss=f"{history.records[-1].loss:.4f}", mrr=mrr)
         if mrr is not None and mrr > best:

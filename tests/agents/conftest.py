@@ -19,9 +19,9 @@ def toy_triples(num_entities: int = 30, num_relations: int = 3, per_relation: in
     return torch.tensor(sorted(rows), dtype=torch.long)
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """Small tensor work is fastest on one thread."""
+@pytest.fixture
+def one_thread():
+    """Small tensor work is fastest on one thread (the embedding tests use it)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     yield

@@ -6,6 +6,8 @@ from agents.registry import AGENTS, make_agent
 from kg.makedrink import build_make_drink_kb
 from kg.store import MemoryStore
 
+pytestmark = pytest.mark.usefixtures("one_thread")
+
 PRIORS = ["Pour_Soda_a.t", "Pour_Coffee_a.t", "Pour_Tea_a.t", "Pour_Milk_a.t"]
 
 

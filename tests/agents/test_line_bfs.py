@@ -6,6 +6,8 @@ import torch
 
 from agents.kge import LineBFS, LineBFSConfig, bfs_contexts, fit_line_bfs, negative_sampler
 
+pytestmark = pytest.mark.usefixtures("one_thread")
+
 
 def _pairs(edge_index, num_nodes, depth, **kw):
     src, dst, weight, hop = bfs_contexts(edge_index, num_nodes, depth, **kw)
@@ -103,3 +105,25 @@ def test_line_bfs_orders_and_bad_input():
         fit_line_bfs(torch.zeros(2, 0, dtype=torch.long), 3)
     with pytest.raises(ValueError, match="multiple of share"):
         fit_line_bfs(torch.tensor([[0], [1]]), 2, LineBFSConfig(batch_size=100, share=64))
+
+
+@pytest.mark.parametrize("order", ["first", "second", "both"])
+def test_analytic_gradient_equals_autograd(order):
+    gen = torch.Generator().manual_seed(0)
+    model = LineBFS(20, dim=12, order=order)
+    with torch.no_grad():
+        for param in model.parameters():
+            param.normal_(generator=gen)
+    src, dst = (
+        torch.randint(0, 20, (64,), generator=gen),
+        torch.randint(0, 20, (64,), generator=gen),
+    )
+    neg = torch.randint(0, 20, (8, 3), generator=gen)
+    loss = model.loss(src, dst, neg)
+    loss.backward()
+    expected = [
+        torch.zeros_like(p) if p.grad is None else p.grad.clone() for p in model.parameters()
+    ]
+    assert float(model.accumulate_grad(src, dst, neg)) == pytest.approx(float(loss.detach()))
+    for param, grad in zip(model.parameters(), expected, strict=True):
+        assert torch.allclose(param.grad, grad, atol=1e-6)

@@ -5,6 +5,8 @@ from torch_geometric.nn import RGCNConv
 
 from agents.kge import RGCN, BasisRGCNConv, DistMult, TransE, pairwise_distance
 
+pytestmark = pytest.mark.usefixtures("one_thread")
+
 N, R = 30, 3
 
 

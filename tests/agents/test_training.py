@@ -17,6 +17,8 @@ from agents.kge import (
     train_kge,
 )
 
+pytestmark = pytest.mark.usefixtures("one_thread")
+
 N, R = 30, 3
 
 
@@ -150,5 +152,5 @@ def test_line_bfs_config_round_trips_through_a_dict():
 
     config = LineBFSTransEConfig(dim=16, line=LineBFSConfig(depth=3))
     again = config_from_dict("line-bfs", asdict(config))
-    assert again == config and again.line.dim == 16 and again.line.depth == 3
+    assert again == config and again.line.depth == 3
     assert config_from_dict("rgcn", asdict(RGCNConfig(num_bases=2))).num_bases == 2

@@ -8,6 +8,8 @@ from benchmarks.ranking import evaluate
 
 from .conftest import toy_triples
 
+pytestmark = pytest.mark.usefixtures("one_thread")
+
 
 class RandomScorer:
     """Fixed random scores with many ties (to exercise realistic ranks)."""
