@@ -1,7 +1,8 @@
 """The ``skillkg`` command.
 
 It sits on the top floor: each package defines its own sub-commands (``kg`` defines ``kb`` and
-``data``) and this module only mounts them, so no lower package imports a higher one.
+``data``, ``skillkg_env.sim`` defines ``sim`` and ``demo``) and this module only mounts them,
+so no lower package imports a higher one.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from kg.cli import kb_app
 from kg.datasets.cli import data_app
 from kg.kb_cli import register as register_kb_commands
 from kg.neo4j_server.cli import neo4j_app
+from skillkg_env.sim.cli import demo_command, sim_app
 
 app = typer.Typer(
     help="SkillKG-Gym: knowledge-based robotic manipulation environments and benchmarks.",
@@ -25,6 +27,8 @@ kb_app.add_typer(neo4j_app, name="neo4j", help="Run the Neo4j test server.")
 app.add_typer(kb_app, name="kb")
 app.add_typer(data_app, name="data", help="Fetch the SkillKG data and build splits.")
 app.add_typer(bench_app, name="bench")
+app.add_typer(sim_app, name="sim")
+app.command("demo")(demo_command)
 app.command("leaderboard")(leaderboard_command)
 
 

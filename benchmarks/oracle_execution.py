@@ -1,0 +1,175 @@
+"""Scripted oracle benchmark: the ground-truth sequence of every template, executed in physics.
+
+For each of the catalogue's templates (36 with the packaged one) and each trial seed, the
+template's ground-truth action sequence (:func:`kg.makedrink.ground_truth`) runs in the MuJoCo
+simulation (:class:`skillkg_env.sim.executor.PhysicsExecutor`, per-trial randomisation from the
+seed) and the task's goal is read from the final state. This measures the simulation itself:
+the primitives and goal checks should make the right sequence succeed (goal: at least
+:data:`GOAL_SUCCESS` overall), so that execution accuracy in the skill-transfer benchmark
+reflects the chosen sequences, not the simulator.
+
+Run ``python -m benchmarks.oracle_execution --trials 5 --out results/oracle_execution.json``
+(writes the JSON report and a Markdown table beside it; see ``--help``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from collections import Counter
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+GOAL_SUCCESS = 0.95  # overall success rate the oracle sequences should reach
+
+
+def _reason_kind(reason: str | None) -> str | None:
+    return None if reason is None else reason.split(":", 1)[0]
+
+
+def run_template(template: str, seeds: Sequence[int]) -> list[dict[str, object]]:
+    """Execute one template's ground truth for every seed (in this process)."""
+    from kg.makedrink import ground_truth, load_catalogue
+    from skillkg_env.execution import ExecutorContext
+    from skillkg_env.sim.executor import PhysicsExecutor
+
+    catalogue = load_catalogue()
+    steps = ground_truth(catalogue, template)
+    executor = PhysicsExecutor(ExecutorContext(catalogue, None))
+    rows = []
+    try:
+        for seed in seeds:
+            cpu = time.process_time()
+            result = executor.execute(catalogue.template(template).name, steps, seed=seed)
+            rows.append(
+                {
+                    "template": template,
+                    "seed": seed,
+                    "success": result.success,
+                    "failure_reason": result.failure_reason,
+                    "failure_kind": _reason_kind(result.failure_reason),
+                    "failed_step": next((s.step for s in result.steps if not s.success), None),
+                    "sim_time_s": round(result.sim_time_s, 3),
+                    "wall_time_s": round(result.wall_time_s, 3),
+                    "cpu_time_s": round(time.process_time() - cpu, 3),
+                    "random_plans": executor.random_plans,
+                }
+            )
+    finally:
+        executor.close()
+    return rows
+
+
+def run_benchmark(
+    trials: int = 5, seed: int = 0, templates: Sequence[str] | None = None, workers: int = 1
+) -> dict[str, object]:
+    """Execute every template's ground truth over ``trials`` seeds; aggregate the outcomes."""
+    from benchmarks.kb_query import machine_info
+    from kg.makedrink import load_catalogue
+
+    catalogue = load_catalogue()
+    names = list(templates) if templates else list(catalogue.templates)
+    seeds = list(range(seed, seed + trials))
+    begin = time.perf_counter()
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            results = list(pool.map(run_template, names, [seeds] * len(names)))
+    else:
+        results = [run_template(name, seeds) for name in names]
+    wall = time.perf_counter() - begin
+    rows = [row for template_rows in results for row in template_rows]
+    per_template = {}
+    for name, template_rows in zip(names, results, strict=True):
+        successes = sum(bool(r["success"]) for r in template_rows)
+        per_template[name] = {
+            "task_type": catalogue.template(name).task_type,
+            "trials": len(template_rows),
+            "successes": successes,
+            "success_rate": successes / len(template_rows),
+            "failures": Counter(r["failure_kind"] for r in template_rows if r["failure_kind"]),
+        }
+    by_type: dict[str, list[bool]] = {}
+    for row in rows:
+        task_type = catalogue.template(str(row["template"])).task_type
+        by_type.setdefault(task_type, []).append(bool(row["success"]))
+    overall = sum(bool(r["success"]) for r in rows) / len(rows)
+    return {
+        "benchmark": "oracle_execution",
+        "machine": machine_info(),
+        "trials": trials,
+        "seeds": seeds,
+        "goal_success": GOAL_SUCCESS,
+        "overall_success": overall,
+        "goal_met": overall >= GOAL_SUCCESS,
+        "per_task_type": {t: sum(v) / len(v) for t, v in by_type.items()},
+        "per_template": per_template,
+        "failure_histogram": dict(Counter(r["failure_kind"] for r in rows if r["failure_kind"])),
+        "wall_time_s": round(wall, 1),
+        "cpu_time_s": round(sum(float(r["cpu_time_s"]) for r in rows), 1),
+        "mean_execution_wall_s": round(sum(float(r["wall_time_s"]) for r in rows) / len(rows), 2),
+        "random_plans": sum(int(r["random_plans"]) for r in rows),
+        "rows": rows,
+    }
+
+
+def format_report(report: dict[str, object]) -> str:
+    """A Markdown report: per template, per task type, overall, failure histogram."""
+    lines = [
+        f"# Oracle execution: ground-truth sequences in physics ({report['trials']} trials each)",
+        "",
+        "| template | task type | success | failures |",
+        "|---|---|---:|---|",
+    ]
+    for name, row in report["per_template"].items():  # type: ignore[union-attr]
+        failures = ", ".join(f"{k} x{v}" for k, v in sorted(row["failures"].items())) or "-"
+        lines.append(
+            f"| {name} | {row['task_type']} | {row['successes']}/{row['trials']} | {failures} |"
+        )
+    lines += ["", "| task type | success rate |", "|---|---:|"]
+    for task_type, rate in report["per_task_type"].items():  # type: ignore[union-attr]
+        lines.append(f"| {task_type} | {rate:.1%} |")
+    histogram = report["failure_histogram"] or {}
+    verdict = "met" if report["goal_met"] else "NOT met"
+    lines += [
+        "",
+        f"overall: {report['overall_success']:.1%} (goal >= {GOAL_SUCCESS:.0%}: {verdict})",
+        "failure reasons: "
+        + (", ".join(f"{k} x{v}" for k, v in sorted(histogram.items())) or "none"),
+        f"wall time {report['wall_time_s']} s, CPU {report['cpu_time_s']} s, "
+        f"mean {report['mean_execution_wall_s']} s wall per execution, "
+        f"{report['random_plans']} RRT plans",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=5, help="seeded trials per template")
+    parser.add_argument("--seed", type=int, default=0, help="first trial seed")
+    parser.add_argument("--templates", nargs="*", default=None, help="only these templates")
+    parser.add_argument("--workers", type=int, default=1, help="processes (one per core)")
+    parser.add_argument("--out", type=Path, default=None, help="JSON report (Markdown beside)")
+    args = parser.parse_args(argv)
+    if args.trials < 1 or args.workers < 1:
+        print("error: --trials and --workers must be >= 1", file=sys.stderr)
+        return 2
+    report = run_benchmark(args.trials, args.seed, args.templates, args.workers)
+    text = format_report(report)
+    print(text)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(report, indent=2, default=dict) + "\n")
+        args.out.with_suffix(".md").write_text(text + "\n")
+        print(f"wrote {args.out} and {args.out.with_suffix('.md')}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

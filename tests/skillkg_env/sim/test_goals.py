@@ -1,0 +1,128 @@
+"""Goal checks read the simulation: wrong sequences fail because of what happened physically."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from kg.makedrink import build_make_drink_kb, load_catalogue
+from kg.transfer import transfer
+from skillkg_env.execution import ExecutorContext
+from skillkg_env.sim import goals
+from skillkg_env.sim.executor import PhysicsExecutor
+from skillkg_env.sim.world import NOMINAL, build_world
+
+
+@pytest.fixture(scope="module")
+def catalogue():
+    return load_catalogue()
+
+
+@pytest.fixture(scope="module")
+def kb(catalogue):
+    return build_make_drink_kb(catalogue)
+
+
+def transferred(kb, prior: str, task: str):
+    return transfer(kb, f"{prior}.t", f"{task}.t")
+
+
+def check(world) -> goals.GoalResult:
+    return goals.check_goal(world, goals.Trace(world), goals.start_counts(world))
+
+
+def test_nothing_done_is_no_drink(catalogue):
+    pour = check(build_world(catalogue, "Pour_Coffee_e", seed=0, randomization=NOMINAL))
+    assert not pour.satisfied
+    assert pour.unmet == ("coffee_e.o in cup: 0 < 12 particles",)
+    stir = check(build_world(catalogue, "Stir_Milk_a", seed=0, randomization=NOMINAL))
+    assert not stir.satisfied
+    assert stir.unmet[0].startswith("not mixed: spoon 0.0 turns")
+    make = check(build_world(catalogue, "Make_Tea_a", seed=0, randomization=NOMINAL))
+    assert any("water.o in cup: 0" in u for u in make.unmet)
+    assert any("not dipped" in u for u in make.unmet)
+
+
+def test_a_prepared_tea_bag_counts_as_poured(catalogue):
+    world = build_world(catalogue, "Stir_Tea_a", seed=0, randomization=NOMINAL)
+    assert goals.in_cup(world, "tea_a", "cup")
+    result = check(world)
+    assert "tea bag left in the cup" in result.unmet
+
+
+def test_a_knocked_over_cup_fails_every_goal(catalogue):
+    world = build_world(catalogue, "Pour_Tea_a", seed=0, randomization=NOMINAL)
+    model, data = world.model, world.data
+    joint = model.body_jntadr[world.body("cup")]
+    adr = model.jnt_qposadr[joint]
+    data.qpos[adr + 3 : adr + 7] = [math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0]
+    mujoco.mj_forward(model, data)
+    assert not goals.upright(world, "cup")
+    assert "cup knocked over" in check(world).unmet
+
+
+def test_spilled_particles_are_counted(catalogue):
+    world = build_world(catalogue, "Pour_Coffee_e", seed=0, randomization=NOMINAL)
+    ids = world.substance_ids("coffee_e.o")
+    assert goals.spilled(world, ids).sum() == 0
+    model, data = world.model, world.data
+    for body in ids[:5]:  # five particles onto the table, far from every container
+        adr = model.jnt_qposadr[model.body_jntadr[body]]
+        data.qpos[adr : adr + 3] = [0.2, -0.05 + 0.02 * (body - ids[0]), 0.76]
+    mujoco.mj_forward(model, data)
+    assert goals.spilled(world, ids).sum() == 5
+
+
+def run(catalogue, task: str, steps, seed: int = 0):
+    executor = PhysicsExecutor(ExecutorContext(catalogue, None), randomization=NOMINAL)
+    try:
+        result = executor.execute(f"{task}.t", steps, seed=seed)
+        return result, executor.last_goal
+    finally:
+        executor.close()
+
+
+def test_canned_soda_sequence_on_a_tea_bag_leaves_no_bag_in_the_cup(catalogue, kb):
+    steps = transferred(kb, "Pour_Soda_a", "Pour_Tea_a")
+    assert [s.concept for s in steps] == ["pick.a", "pour.a", "place.a"]
+    result, goal = run(catalogue, "Pour_Tea_a", steps)
+    assert not result.success
+    assert "tea_a.o is not in the cup" in goal.unmet
+
+
+def test_a_jar_poured_like_a_can_is_not_a_spoonful(catalogue, kb):
+    steps = transferred(kb, "Pour_Soda_a", "Pour_Coffee_a")
+    result, goal = run(catalogue, "Pour_Coffee_a", steps)
+    assert not result.success
+    counts = goal.measures["particles"]["coffee_a.o"]
+    poured_out = counts["in_cup"] + counts["spilled"]
+    assert poured_out > goals.SPOONFUL_MAX  # the stock came out, not a spoonful
+    reason = result.failure_reason
+    assert reason.startswith("spilled") or "not a spoonful" in reason or "spilled" in reason
+
+
+def test_stirring_a_carbonated_drink_with_a_spoon_foams_it_over(catalogue, kb):
+    steps = transferred(kb, "Stir_Milk_a", "Stir_Soda_c")
+    assert [s.concept for s in steps] == ["pick.a", "stir.a", "place.a"]
+    result, goal = run(catalogue, "Stir_Soda_c", steps)
+    assert all(step.success for step in result.steps)  # every motion ran
+    assert not result.success
+    assert any(u.startswith("foamed over") for u in goal.unmet)
+    assert goal.measures["stir_turns"] >= goals.MIN_TURNS  # it was stirred, and foamed
+
+
+def test_trace_counts_turns_of_the_spoon_inside_the_cup(catalogue):
+    world = build_world(catalogue, "Stir_Milk_a", seed=0, randomization=NOMINAL)
+    trace = goals.Trace(world)
+    model, data = world.model, world.data
+    adr = model.jnt_qposadr[model.body_jntadr[world.body("spoon")]]
+    centre = world.site("cup/mouth") - np.array([0.0, 0.0, 0.05])
+    for k in range(goals.SAMPLE_EVERY * 60):  # 3 turns of a 1 cm circle, teleported here
+        angle = 2 * math.pi * 3 * k / (goals.SAMPLE_EVERY * 60)
+        data.qpos[adr : adr + 3] = centre + 0.01 * np.array([math.cos(angle), math.sin(angle), 0])
+        mujoco.mj_kinematics(model, data)
+        trace(model, data)
+    assert trace.stir_turns == pytest.approx(3.0, abs=0.1)
