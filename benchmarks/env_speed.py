@@ -1,9 +1,11 @@
 """Environment speed: episodes per second of the registered environments.
 
 Symbolic execution (the knowledge's pre- and postconditions) is timed for every registered
-id through ``gym.make``, wrappers included, with seeded random actions on one thread. The
-physics figures (MuJoCo steps/s, IK and planning time, one full execution per task type)
-join this benchmark with the simulation.
+id through ``gym.make``, wrappers included, with seeded random actions on one thread. Physics
+execution: one episode per template-selection id (the first test task of the id, the prior
+whose transfer is the ground truth) timed through ``gym.make(..., execution="physics")``, and
+the simulation's own figures (:mod:`benchmarks.physics_speed`: MuJoCo steps/s beside raw
+``mj_step``, IK and planning time, one full execution per task type).
 
 Run ``python -m benchmarks.env_speed`` (see ``--help``).
 """
@@ -56,8 +58,37 @@ def time_symbolic(env_id: str, episodes: int, seed: int = 0, **kwargs: object) -
     }
 
 
-def run_benchmark(episodes: int = 2000, seed: int = 0) -> dict[str, object]:
-    """Time every registered id in symbolic mode."""
+def time_physics_episode(env_id: str, seed: int = 0) -> dict[str, object]:
+    """One physics episode of ``env_id`` on its first test task with the right prior."""
+    probe = gym.make(env_id, split="test", execution="symbolic")
+    task = probe.unwrapped.task_names[0]
+    action = 0
+    for candidate in range(int(probe.action_space.n)):
+        probe.reset(seed=seed, options={"task": task})
+        if probe.step(candidate)[4]["sequence_correct"]:
+            action = candidate
+            break
+    probe.close()
+    env = gym.make(env_id, split="test", execution="physics")
+    begin = time.perf_counter()
+    cpu = time.process_time()
+    env.reset(seed=seed, options={"task": task})
+    *_, info = env.step(action)
+    row = {
+        "task": task,
+        "chosen": info["chosen_template"],
+        "execution_success": info["execution_success"],
+        "failure_reason": info["failure_reason"],
+        "sim_time_s": round(info["sim_time_s"], 2),
+        "wall_time_s": round(time.perf_counter() - begin, 2),
+        "cpu_time_s": round(time.process_time() - cpu, 2),
+    }
+    env.close()
+    return row
+
+
+def run_benchmark(episodes: int = 2000, seed: int = 0, physics: bool = True) -> dict[str, object]:
+    """Time every registered id in symbolic mode (and the physics figures)."""
     import torch
 
     torch.set_num_threads(1)
@@ -71,7 +102,17 @@ def run_benchmark(episodes: int = 2000, seed: int = 0) -> dict[str, object]:
         "machine": machine_info(),
         "goal_episodes_per_s": SYMBOLIC_GOAL_EPS,
         "symbolic": results,
-        "physics": "not built yet (simulation issue)",
+        "physics": _physics(seed) if physics else "skipped (--no-physics)",
+    }
+
+
+def _physics(seed: int) -> dict[str, object]:
+    from benchmarks import physics_speed
+
+    template_ids = [i for i in registered_ids() if "Primitives" not in i and "AllTasks" not in i]
+    return {
+        "episodes": {env_id: time_physics_episode(env_id, seed) for env_id in template_ids},
+        "simulation": physics_speed.run_benchmark(seed),
     }
 
 
@@ -97,6 +138,21 @@ def format_report(report: dict[str, object]) -> str:
             "",
             f"goal >= {SYMBOLIC_GOAL_EPS:.0f} symbolic episodes/s: worst {worst:.0f} ({verdict})",
         ]
+    physics = report["physics"]
+    if isinstance(physics, dict):
+        from benchmarks.physics_speed import format_report as physics_report
+
+        lines += [
+            "",
+            "| environment (physics) | task | chosen | success | sim s | wall s | CPU s |",
+            "|---|---|---|---|---:|---:|---:|",
+        ]
+        for env_id, row in physics["episodes"].items():
+            lines.append(
+                f"| {env_id} | {row['task']} | {row['chosen']} | {row['execution_success']} | "
+                f"{row['sim_time_s']} | {row['wall_time_s']} | {row['cpu_time_s']} |"
+            )
+        lines += ["", physics_report(physics["simulation"])]
     return "\n".join(lines)
 
 
@@ -105,12 +161,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=2000, help="episodes per template env")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--no-physics", action="store_true", help="only the symbolic figures (no MuJoCo)"
+    )
     parser.add_argument("--out", type=Path, default=None, help="write the JSON report here")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         print("error: --episodes must be >= 1", file=sys.stderr)
         return 2
-    report = run_benchmark(args.episodes, args.seed)
+    report = run_benchmark(args.episodes, args.seed, physics=not args.no_physics)
     print(format_report(report))
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -132,12 +132,16 @@ def make_drink_frames(seed: int = 0) -> tuple[pd.DataFrame, pd.DataFrame, pd.Dat
 
 
 def run_agent(
-    agent: str, split: IdSplit, seed: int, config: dict[str, object] | None = None
+    agent: str,
+    split: IdSplit,
+    seed: int,
+    config: dict[str, object] | None = None,
+    threads: int = 2,
 ) -> dict[str, object]:
-    """Train one agent with one seed and evaluate it on the test split."""
+    """Train one agent with one seed (on ``threads`` threads) and evaluate it on the test split."""
     from agents.kge import train_kge
 
-    torch.set_num_threads(2)
+    torch.set_num_threads(threads)
     n = len(split.entities)
     known_valid = torch.cat([split.train, split.valid])
     known_test = torch.cat([split.train, split.valid, split.test])
@@ -188,8 +192,14 @@ def run_benchmark(
     data: Path | None = None,
     make_drink: bool = False,
     progress: Callable[[str], None] = print,
+    workers: int = 1,
 ) -> dict[str, object]:
-    """Run every agent over ``seeds`` seeds and return the report."""
+    """Run every agent over ``seeds`` seeds and return the report.
+
+    With ``workers > 1`` the (agent, seed) runs go to that many processes, each training on one
+    thread (give one worker per core). The agents' training stops at a time budget, so the
+    number of epochs (and so the figures) can differ from a one-process run.
+    """
     from benchmarks.kb_query import machine_info
 
     if seeds < 1:
@@ -208,11 +218,21 @@ def run_benchmark(
         "machine": machine_info(),
         "agents": {},
     }
-    for agent in agents:
-        runs = []
-        for seed in range(seeds):
+    jobs = [(agent, seed) for agent in agents for seed in range(seeds)]
+    if workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        progress(f"[link prediction] {ids.name}: {len(jobs)} runs on {workers} processes")
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(run_agent, a, ids, seed, None, 1) for a, seed in jobs]
+            results = [future.result() for future in futures]
+    else:
+        results = []
+        for agent, seed in jobs:
             progress(f"[link prediction] {ids.name}: {agent} seed {seed}")
-            runs.append(run_agent(agent, ids, seed))
+            results.append(run_agent(agent, ids, seed))
+    for agent in agents:
+        runs = [r for (name, _), r in zip(jobs, results, strict=True) if name == agent]
         report["agents"][agent] = {"summary": aggregate(runs), "runs": runs}  # type: ignore[index]
     return report
 

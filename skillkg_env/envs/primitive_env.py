@@ -38,7 +38,9 @@ class MakeDrinkPrimitivesEnv(gym.Env):
     The robot gets a make-drink task (pour, stir or make a drink) in the scene of the paper's
     section 6.2 and acts with the knowledge's seven primitives (pick, place, pour, scoop,
     stir, dip, swirl). Each step is executed against the primitive's pre- and postconditions
-    (symbolic execution; physics later); a step whose preconditions fail changes nothing.
+    (symbolic execution: a step whose preconditions fail changes nothing) or in MuJoCo
+    (``execution="physics"``: the step runs in the world built at reset; a failed step leaves
+    the world as physics left it).
 
     ## Action Space
     ``MultiDiscrete([n_primitives, n_objects, n_targets])`` (``[7, 4, 8]`` with the packaged
@@ -67,7 +69,9 @@ class MakeDrinkPrimitivesEnv(gym.Env):
 
     ## Randomizations
     The task, drawn uniformly from the split with ``np_random`` (or
-    ``reset(options={"task": "Make_Tea_b"})``).
+    ``reset(options={"task": "Make_Tea_b"})``); with physics execution, the world's
+    randomisation (object poses, masses, frictions, position noise) from a seed drawn from
+    ``np_random`` at reset.
 
     ## Episode End
     Terminated when the goal holds; truncated by the registration's time limit
@@ -79,7 +83,7 @@ class MakeDrinkPrimitivesEnv(gym.Env):
     is not an execution of a stored template).
 
     ## Version History
-    * v0: initial version (symbolic execution).
+    * v0: initial version (symbolic and physics execution).
     """
 
     ENV_ID: ClassVar[str] = "SkillKG/MakeDrinkPrimitives-v0"

@@ -74,7 +74,10 @@ class TemplateSelectionEnv(gym.Env):
     ## Randomizations
     The task, drawn uniformly from the split's tasks of the env's task type with
     ``np_random`` (or fixed with ``reset(options={"task": "Pour_Coffee_e"})``). Symbolic
-    execution is deterministic.
+    execution is deterministic. Physics execution draws a trial seed from ``np_random`` at
+    each step: object poses within their areas, small mass and friction changes, noise on the
+    given object positions (:class:`skillkg_env.sim.world.Randomization`); the same reset seed
+    and action give the same simulation.
 
     ## Episode End
     Terminated after the one step (``terminated=True``); never truncated.
@@ -82,13 +85,13 @@ class TemplateSelectionEnv(gym.Env):
     ## Arguments
     ``split`` (``"test"`` default: the test templates; ``"train"``: the priors, for which the
     right answer includes the task's own template, which is among the candidates; ``"all"``),
-    ``obs_mode``, ``execution`` (``"symbolic"``; ``"physics"`` once registered), ``kb``,
+    ``obs_mode``, ``execution`` (``"symbolic"`` default, or ``"physics"``: MuJoCo), ``kb``,
     ``catalogue``, ``log_instances``, ``render_mode`` (``None``, ``"rgb_array"``), ``k_hops``
     (2), ``max_nodes`` (128), ``max_edges`` (512), ``reward_weights``; see
     :mod:`skillkg_env.options`.
 
     ## Version History
-    * v0: initial version (symbolic execution; physics execution plugs in later).
+    * v0: initial version (symbolic and physics execution).
     """
 
     ENV_ID: ClassVar[str] = "SkillKG/AllTasks-v0"
@@ -133,6 +136,7 @@ class TemplateSelectionEnv(gym.Env):
         self._outcome: bool | None = None
         self._done = True
         self._seed: int | None = None
+        self._trial_seed = 0
         self._episode = -1
 
     @property
@@ -158,6 +162,10 @@ class TemplateSelectionEnv(gym.Env):
         task = choose_task(options, self.tasks, self.np_random, self.ENV_ID, self.options.split)
         self._task, self._done, self._outcome = task, False, None
         self._state = self.model.initial_state(task)
+        self._trial_seed = int(self.np_random.integers(2**31))
+        begin = getattr(self.executor, "begin", None)
+        if self.render_mode is not None and begin is not None:
+            begin(task.name, seed=self._trial_seed)  # the first frame shows the trial's world
         view = self._view(task)
         info = {
             "task": task.key,
@@ -177,7 +185,7 @@ class TemplateSelectionEnv(gym.Env):
             raise RuntimeError(f"{self.ENV_ID}: the episode is over (one step); call reset()")
         prior = self.candidates[self._action_index(action)]
         task = self._task
-        seed = int(self.np_random.integers(2**31))
+        seed = self._trial_seed
         predicted, described, failure = self._transfer(prior, task)
         truth, truth_described = self._truth(task)
         correct = failure is None and sequence_matches(predicted, truth)

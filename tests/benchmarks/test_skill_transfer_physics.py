@@ -1,0 +1,81 @@
+"""The physical skill-transfer benchmark: episodes through gym.make, figures from the records."""
+
+from __future__ import annotations
+
+import json
+import statistics
+from pathlib import Path
+
+import pytest
+
+from benchmarks.skill_transfer_physics import (
+    ORACLE,
+    PhysicsConfig,
+    run_physics,
+    summarise_agent,
+    trial_seed,
+)
+from benchmarks.skill_transfer_report import markdown_table, write_report
+
+
+@pytest.fixture(scope="module")
+def report() -> dict:
+    config = PhysicsConfig(
+        agents=("pattern",), seeds=1, trials=2, workers=1, tasks=("Stir_Milk_d",)
+    )
+    return run_physics(config, progress=lambda _: None)
+
+
+def test_every_agent_trial_is_a_physics_episode(report: dict) -> None:
+    records = report["agents"]["pattern"]["records"]
+    assert [r["trial"] for r in records] == [0, 1]
+    assert [r["reset_seed"] for r in records] == [trial_seed(0, 0, 0), trial_seed(0, 0, 1)]
+    for r in records:
+        assert r["template"] == "Stir_Milk_d" and r["task_type"] == "Stir_Drink"
+        assert r["sim_time_s"] > 1.0  # MuJoCo ran
+    assert report["timing"]["distinct_episodes"] <= report["timing"]["episodes"]
+    assert report["oracle"]["sequence_accuracy"]["mean"] == 1.0
+    assert report["scripted_ground_truth"]["records"][0]["sim_time_s"] > 1.0
+
+
+def test_accuracies_recompute_from_the_records(report: dict) -> None:
+    for entry in [*report["agents"].values(), report["oracle"]]:
+        records = entry["records"]
+        assert entry["sequence_accuracy"]["mean"] == statistics.fmean(
+            r["sequence_correct"] for r in records
+        )
+        assert entry["execution_accuracy"]["mean"] == statistics.fmean(
+            r["execution_success"] for r in records
+        )
+        failures = sum(entry["failure_reasons"].values())
+        assert failures == sum(not r["execution_success"] for r in records)
+
+
+def test_report_files(report: dict, tmp_path: Path) -> None:
+    paths = write_report(report, tmp_path / "physics.json")
+    assert [p.suffix for p in paths] == [".json", ".md", ".csv", ".png"]
+    assert json.loads(paths[0].read_text())["execution"] == "physics"
+    table = markdown_table(report)
+    assert "| pattern |" in table and "oracle bound" in table and "51.85" in table
+
+
+def test_summary_over_seeds_is_the_mean_of_per_seed_rates() -> None:
+    records = [
+        {"seed": s, "task_type": "Pour_Drink", "sequence_correct": c, "execution_success": e,
+         "failure_reason": None if e else "dropped: the cup fell"}
+        for s, c, e in [(0, True, True), (0, False, False), (1, True, False), (1, True, True)]
+    ]  # fmt: skip
+    summary = summarise_agent(records, seeds=2)
+    assert summary["sequence_accuracy"]["per_seed"] == [0.5, 1.0]
+    assert summary["execution_accuracy"]["per_seed"] == [0.5, 0.5]
+    assert summary["execution_accuracy"]["std"] == 0.0
+    assert summary["failure_reasons"] == {"dropped": 2}
+
+
+def test_unknown_task_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown test template"):
+        run_physics(PhysicsConfig(agents=("pattern",), seeds=1, trials=1, tasks=("Nope",)))
+
+
+def test_the_oracle_is_not_an_agent_name() -> None:
+    assert ORACLE == "oracle"
