@@ -1,10 +1,23 @@
 """Embedding agents: choose the prior template whose embedding is nearest to the new task's.
 
 The agent trains a link-prediction model (:mod:`agents.kge`) on the knowledge base's triples
-and scores each prior by the negative Euclidean distance between the new task's embedding and
-the prior's (paper, section 6.2), plus, weighted by ``object_weight``, the distance between
-the mean embeddings of their objects (:func:`kg.transfer.task_objects`: a task's ``object``
-edges or, for a task named ``Action_Object``, the object named after it). A new task the
+and scores each prior by a negative distance between the new task and the prior in the
+embedding space (paper, section 6.2). The embeddings are compared on the unit sphere (cosine
+geometry, so that the four models' different scales do not matter) and *relation-aware*
+(:mod:`agents.kge.neighbourhood`):
+
+* **task**: the task's relation-specific neighbourhoods other than its objects (its
+  ``instanceof`` task type, for a test task) against the prior's, weighted by
+  ``type_weight``; the two task nodes' own embeddings, weighted by ``node_weight`` (default
+  0: a test task node has two edges, so its own vector is barely trained and mostly noise);
+* **objects** (:func:`kg.transfer.task_objects`, paired role by role), weighted by
+  ``object_weight``: for every relation path up to ``object_hops`` long that both objects
+  have (the object itself, its category, form, packaging and material, what the packaging
+  affords, ...), the Chamfer distance between the embeddings at its end, averaged over the
+  paths. Each property of an object counts once, so what the object *is* (its form and
+  packaging) weighs as much as what it is called after (its category).
+
+Only the knowledge base's graph and the learned embeddings are used. A new task the
 knowledge base does not hold is placed by its objects alone.
 
 Early stopping uses a held-out slice of the knowledge base's triples
@@ -16,7 +29,7 @@ Example:
     >>> kb = build_make_drink_kb()
     >>> agent = EmbeddingAgent("distmult").fit(kb)  # doctest: +SKIP
     >>> agent.choose(kb, "Pour_Coffee_e.t", ["Pour_Soda_a.t", "Pour_Coffee_a.t"])  # doctest: +SKIP
-    'Pour_Coffee_a.t'
+    'Pour_Soda_a.t'
 """
 
 from __future__ import annotations
@@ -31,6 +44,7 @@ from torch import Tensor
 
 from agents.base import Agent
 from agents.kge.configs import CONFIGS, KGEConfig
+from agents.kge.neighbourhood import Paths, neighbourhood_distance, relation_paths
 from agents.kge.training import History, load_checkpoint, save_checkpoint, train_kge
 from agents.kge.validation import filtered_mrr, split_validation
 from kg.errors import StoreError
@@ -62,7 +76,11 @@ class EmbeddingAgent(Agent):
         seed: Seed of the validation slice and of training.
         valid_fraction: Share of the triples held out for early stopping (0: none; then
             training runs for ``config.epochs`` or its time budget on every triple).
-        object_weight: Weight of the object-embedding distance in the score (0: off).
+        object_weight: Weight of the objects' neighbourhood distance in the score (0: off).
+        type_weight: Weight of the tasks' non-object neighbourhood distance (task type).
+        node_weight: Weight of the distance between the two task nodes' own embeddings.
+        object_hops: Longest relation path of the objects' neighbourhoods (0: the object
+            embeddings alone).
     """
 
     def __init__(
@@ -72,21 +90,31 @@ class EmbeddingAgent(Agent):
         seed: int = 0,
         valid_fraction: float = 0.05,
         object_weight: float = 1.0,
+        type_weight: float = 1.0,
+        node_weight: float = 0.0,
+        object_hops: int = 2,
     ) -> None:
         if model not in CONFIGS:
             raise ValueError(f"unknown embedding model {model!r}; known: {', '.join(CONFIGS)}")
         if not 0.0 <= valid_fraction < 1.0:
             raise ValueError(f"valid_fraction must lie in [0, 1), got {valid_fraction}")
-        if object_weight < 0 or not math.isfinite(object_weight):
-            raise ValueError(f"object_weight must be finite and >= 0, got {object_weight}")
+        for label, weight in (("object_weight", object_weight), ("type_weight", type_weight),
+                              ("node_weight", node_weight)):  # fmt: skip
+            if weight < 0 or not math.isfinite(weight):
+                raise ValueError(f"{label} must be finite and >= 0, got {weight}")
+        if object_hops < 0:
+            raise ValueError(f"object_hops must be >= 0, got {object_hops}")
         self.name = model
         self.config = config if config is not None else CONFIGS[model]()
         self.seed, self.valid_fraction, self.object_weight = seed, valid_fraction, object_weight
+        self.type_weight, self.node_weight, self.object_hops = type_weight, node_weight, object_hops
         self.model: torch.nn.Module | None = None
         self.history: History | None = None
         self.names: tuple[str, ...] = ()
         self._ids: dict[str, int] = {}
         self._vectors: Tensor | None = None
+        self._unit: Tensor | None = None
+        self._paths: dict[tuple[str, int], Paths] = {}
 
     # ------------------------------------------------------------------ fitting
     def fit(self, kb: KnowledgeBase) -> EmbeddingAgent:
@@ -124,6 +152,8 @@ class EmbeddingAgent(Agent):
         self._ids = {name: i for i, name in enumerate(self.names)}
         with torch.no_grad():
             self._vectors = self.model.entity_vectors().detach().clone()
+            self._unit = torch.nn.functional.normalize(self._vectors, dim=1)
+        self._paths = {}
 
     # ------------------------------------------------------------------ scoring
     def embedding(self, name: str) -> Tensor:
@@ -139,34 +169,72 @@ class EmbeddingAgent(Agent):
             )
         return vectors[self._ids[name]]
 
-    def _object_vector(self, kb: KnowledgeBase, task: str) -> Tensor | None:
-        known = [o for o in _task_objects(kb, task) if o in self._ids]
-        return torch.stack([self.embedding(o) for o in known]).mean(0) if known else None
+    def _unit_vector(self, name: str) -> Tensor | None:
+        """The unit-length embedding of an entity (``None``: not in the fitted knowledge base)."""
+        index = self._ids.get(name)
+        return None if index is None else self._unit[index]
+
+    def _neighbourhoods(self, kb: KnowledgeBase, name: str, hops: int) -> Paths:
+        key = (name, hops)
+        if key not in self._paths:
+            self._paths[key] = relation_paths(kb, name, hops) if kb.has_entity(name) else {}
+        return self._paths[key]
+
+    def _task_distance(self, kb: KnowledgeBase, task: str, prior: str) -> float | None:
+        """Distance of the tasks' relation neighbourhoods other than their objects."""
+        paths = {
+            path: members
+            for path, members in self._neighbourhoods(kb, task, 1).items()
+            if path and path != ("object",)
+        }
+        prior_paths = self._neighbourhoods(kb, prior, 1)
+        return neighbourhood_distance(paths, prior_paths, self._unit_vector)
+
+    def _object_distance(self, kb: KnowledgeBase, task: str, prior: str) -> float | None:
+        """Mean neighbourhood distance of the two tasks' objects, paired role by role."""
+        distances = []
+        for new, old in zip(_task_objects(kb, task), _task_objects(kb, prior), strict=False):
+            d = neighbourhood_distance(
+                self._neighbourhoods(kb, new, self.object_hops),
+                self._neighbourhoods(kb, old, self.object_hops),
+                self._unit_vector,
+            )
+            if d is not None:
+                distances.append(d)
+        return sum(distances) / len(distances) if distances else None
 
     def scores(self, kb: KnowledgeBase, task: str, priors: Sequence[str]) -> list[float]:
-        """Negative distance of each prior to ``task`` (task and object embeddings).
+        """Negative relation-aware embedding distance of each prior to ``task``.
+
+        The distance is ``node_weight`` x the task nodes' distance + ``type_weight`` x their
+        non-object neighbourhood distance + ``object_weight`` x their objects' neighbourhood
+        distance, all on unit-length embeddings; a term that cannot be computed (a task not in
+        the knowledge base) is left out.
 
         Raises:
             ValueError: If the agent is not fitted, a prior is unknown to it, or the task
                 has neither an embedding nor objects with one.
         """
         self._require_fitted()
-        task_vec = self.embedding(task) if task in self._ids else None
-        task_obj = self._object_vector(kb, task) if self.object_weight > 0 else None
-        if task_vec is None and task_obj is None:
+        for prior in priors:
+            self.embedding(prior)  # unknown priors raise here
+        known = task in self._ids
+        if not known and not any(o in self._ids for o in _task_objects(kb, task)):
             raise ValueError(
                 f"{self.name}: new task {task!r} has no embedding and no objects with one; add "
                 "it (with its 'object' edges) to the knowledge base before fitting"
             )
         out = []
         for prior in priors:
-            prior_vec = self.embedding(prior)
             distance = 0.0
-            if task_vec is not None:
-                distance += float((task_vec - prior_vec).norm())
-            prior_obj = self._object_vector(kb, prior) if task_obj is not None else None
-            if task_obj is not None and prior_obj is not None:
-                distance += self.object_weight * float((task_obj - prior_obj).norm())
+            if known and self.node_weight > 0:
+                gap = self._unit_vector(task) - self._unit_vector(prior)
+                distance += self.node_weight * float(gap.norm())
+            for weight, term in ((self.type_weight, self._task_distance),
+                                 (self.object_weight, self._object_distance)):  # fmt: skip
+                value = term(kb, task, prior) if weight > 0 else None
+                if value is not None:
+                    distance += weight * value
             out.append(-distance)
         return out
 
@@ -184,8 +252,8 @@ class EmbeddingAgent(Agent):
         )
 
     @classmethod
-    def load(cls, path: str | Path, object_weight: float = 1.0) -> EmbeddingAgent:
-        """Load an agent saved by :meth:`save`.
+    def load(cls, path: str | Path, **weights: float) -> EmbeddingAgent:
+        """Load an agent saved by :meth:`save` (``weights``: the constructor's score weights).
 
         Raises:
             ValueError: If the file is not a checkpoint or holds no entity names.
@@ -193,7 +261,7 @@ class EmbeddingAgent(Agent):
         model, info = load_checkpoint(path)
         if not info.get("entity_names"):
             raise ValueError(f"{path}: the checkpoint holds no entity names")
-        agent = cls(str(info["name"]), info["config"], object_weight=object_weight)
+        agent = cls(str(info["name"]), info["config"], **weights)
         agent.model = model
         agent._set_index(info["entity_names"])
         return agent

@@ -1,4 +1,5 @@
 import pytest
+import torch
 
 from agents.embedding import EmbeddingAgent
 from agents.kge import CONFIGS, LineBFSConfig
@@ -40,11 +41,16 @@ def test_every_embedding_agent_fits_and_chooses(name, kb):
 def test_scores_are_negative_distances(fitted, kb):
     task, prior = "Pour_Coffee_e.t", "Pour_Coffee_a.t"
     plain = EmbeddingAgent.__new__(EmbeddingAgent)
-    plain.__dict__.update(fitted.__dict__, object_weight=0.0)
-    expected = -float((fitted.embedding(task) - fitted.embedding(prior)).norm())
-    assert plain.scores(kb, task, [prior]) == [pytest.approx(expected)]
-    # objects add a distance: scores only go down
-    assert fitted.scores(kb, task, [prior])[0] <= expected + 1e-9
+    plain.__dict__.update(fitted.__dict__, object_weight=0.0, type_weight=0.0, node_weight=1.0)
+    unit = torch.nn.functional.normalize(torch.stack([fitted.embedding(task),
+                                                      fitted.embedding(prior)]), dim=1)  # fmt: skip
+    expected = -float((unit[0] - unit[1]).norm())
+    assert plain.scores(kb, task, [prior]) == [pytest.approx(expected, abs=1e-6)]
+    # the type and object terms add distances: scores only go down
+    assert fitted.scores(kb, task, [prior])[0] <= 0.0
+    both = EmbeddingAgent.__new__(EmbeddingAgent)
+    both.__dict__.update(fitted.__dict__, node_weight=1.0)
+    assert both.scores(kb, task, [prior])[0] <= expected + 1e-6
 
 
 def test_same_seed_same_choice_scores(kb, fitted):
@@ -78,6 +84,10 @@ def test_clear_errors(fitted, kb):
         EmbeddingAgent("conve")
     with pytest.raises(ValueError, match="no prior templates"):
         fitted.choose(kb, "Pour_Coffee_e.t", [])
+    with pytest.raises(ValueError, match="type_weight must be finite and >= 0"):
+        EmbeddingAgent("transe", type_weight=-1.0)
+    with pytest.raises(ValueError, match="object_hops must be >= 0"):
+        EmbeddingAgent("transe", object_hops=-1)
 
 
 def test_registry_names_and_unknown_agent():
