@@ -11,6 +11,7 @@ import typer
 
 from benchmarks.bench_cli import bench_app
 from benchmarks.leaderboard import leaderboard_command
+from benchmarks.submission_cli import validate_command
 from kg.cli import kb_app
 from kg.datasets.cli import data_app
 from kg.kb_cli import register as register_kb_commands
@@ -30,6 +31,7 @@ app.add_typer(bench_app, name="bench")
 app.add_typer(sim_app, name="sim")
 app.command("demo")(demo_command)
 app.command("leaderboard")(leaderboard_command)
+app.command("validate")(validate_command)
 
 
 def main() -> None:

@@ -6,14 +6,17 @@ data) is missing, is reported as skipped with the reason, never as a failure.
 Stages: knowledge-base statistics (make-drink, and SkillKG when its data is found), the
 make-drink catalogue report (templates, priors, tests, oracle bound), the knowledge-base
 query benchmark (embedded, RDF, and Neo4j when a server answers), link prediction
-(make-drink, and SkillKG's paper and leakage-free splits), skill transfer judged on the
-action sequences, the RL baselines and the symbolic environment speed. Physical execution
-joins with the simulation issue.
+(make-drink, and SkillKG's paper and leakage-free splits), the RL baselines (trained with
+symbolic execution), skill transfer executed in physics (every agent, the RL stage's models
+included, through ``gym.make``; the scripted oracle beside it) and the environment speed
+(symbolic and physics).
 """
 
 from __future__ import annotations
 
+import csv
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -56,6 +59,13 @@ class Options:
     out: Path
     data: Path | None
     quick: bool
+    workers: int = 2
+    stages: tuple[str, ...] = ()
+    rl_models: dict[str, str] = field(default_factory=dict)
+
+
+#: Test templates of the quick run's physics stage: one per task type.
+QUICK_TASKS = ("Pour_Tea_e", "Stir_Milk_d", "Make_Tea_c")
 
 
 def stage_make_drink(options: Options) -> StageResult:
@@ -138,14 +148,19 @@ def stage_kb_query(options: Options) -> StageResult:
 
 
 def stage_env_speed(options: Options) -> StageResult:
-    """Episodes per second of the registered environments (symbolic execution)."""
+    """Episodes per second (symbolic), physics episode times and the simulation's speed."""
     from benchmarks.env_speed import format_report, run_benchmark
 
     report = run_benchmark(episodes=200 if options.quick else 2000)
     rows = report["symbolic"]  # type: ignore[index]
     line = ", ".join(f"{k.split('/')[1]} {v['episodes_per_s']:.0f} ep/s" for k, v in rows.items())
-    markdown = "## Environment speed\n\n" + format_report(report) + "\n\nPhysics: not built yet.\n"
-    return StageResult("environment speed (symbolic)", "done", line, markdown, report)
+    physics = report["physics"]
+    if isinstance(physics, dict):
+        make = physics["simulation"]["executions"]["Make_Drink"]
+        line += f"; physics make-drink execution {make['cpu_time_s']} s CPU"
+    (options.out / "env_speed.json").write_text(json.dumps(report, indent=2) + "\n")
+    markdown = "## Environment speed\n\n" + format_report(report) + "\n"
+    return StageResult("environment speed", "done", line, markdown, report)
 
 
 def stage_link_prediction(options: Options) -> StageResult:
@@ -165,8 +180,11 @@ def stage_link_prediction(options: Options) -> StageResult:
         skipped = f"SkillKG splits skipped: {error}"
     sections, data, summary = [], {}, []
     for split, make_drink in splits:
-        report = lp.run_benchmark(split, agents, seeds, options.data, make_drink, progress=_quiet)
+        report = lp.run_benchmark(
+            split, agents, seeds, options.data, make_drink, _quiet, options.workers
+        )
         lp.write_report(report, options.out / "link_prediction" / f"{split}.json")
+        _write_submissions(report, options.out / "submissions")
         data[split] = {a: e["summary"] for a, e in report["agents"].items()}  # type: ignore[union-attr]
         best = max(data[split].items(), key=lambda item: item[1]["filtered/mrr"]["mean"])
         summary.append(f"{split}: best {best[0]} MRR {100 * best[1]['filtered/mrr']['mean']:.1f}")
@@ -178,29 +196,6 @@ def stage_link_prediction(options: Options) -> StageResult:
     return StageResult("link prediction", "done", line, markdown, data)
 
 
-def stage_skill_transfer(options: Options) -> StageResult:
-    """Skill transfer, action sequences only (Table 3, first column)."""
-    from agents.registry import make_agent
-    from benchmarks.skill_transfer import markdown_table, run_symbolic
-
-    agents = ["pattern", "transe", "distmult", "line-bfs", "rgcn"]
-    report = run_symbolic(
-        lambda name, seed: make_agent(name, seed=seed),
-        agents,
-        seeds=1 if options.quick else 3,
-        progress=_quiet,
-    )
-    path = options.out / "skill_transfer_symbolic.json"
-    path.write_text(json.dumps(report, indent=2) + "\n")
-    accuracy = {a: e["sequence_accuracy"]["mean"] for a, e in report["agents"].items()}  # type: ignore[union-attr]
-    line = ", ".join(f"{a} {100 * v:.1f}%" for a, v in accuracy.items())
-    markdown = (
-        "## Skill transfer (action sequences; physical execution not built yet)\n\n"
-        + markdown_table(report)
-    )
-    return StageResult("skill transfer (sequences)", "done", line, markdown, {"accuracy": accuracy})
-
-
 def stage_rl(options: Options) -> StageResult:
     """Stable-Baselines3 baselines on the template and primitive environments (symbolic)."""
     from benchmarks.rl_baselines import markdown_table, run_rl_baselines
@@ -208,45 +203,99 @@ def stage_rl(options: Options) -> StageResult:
     report = run_rl_baselines(
         options.quick, 1 if options.quick else 3, options.out / "rl", progress=_quiet
     )
+    for agent, entry in report.get("template_selection", {}).items():
+        algo, extractor = agent.split("-", 1)
+        if extractor == "gnn":  # the skill-transfer stage evaluates these in physics
+            for run in entry["runs"]:
+                options.rl_models[f"{algo}:{run['seed']}"] = str(run["model_path"])
     table = markdown_table(report)
     line = f"see rl/ ({len(report.get('template_selection', {}))} template-selection agents)"
     return StageResult("RL baselines", "done", line, "## RL baselines\n\n" + table, report)
+
+
+def stage_skill_transfer(options: Options) -> StageResult:
+    """Skill transfer in physics (Table 3): sequence and execution accuracy of every agent."""
+    from benchmarks.skill_transfer_physics import PhysicsConfig, run_physics
+    from benchmarks.skill_transfer_report import markdown_table, write_report
+
+    agents = ("pattern", "transe", "distmult", "line-bfs", "rgcn", "ppo", "dqn")
+    config = PhysicsConfig(
+        agents=("pattern", "transe", "ppo") if options.quick else agents,
+        seeds=1 if options.quick else 3,
+        trials=1 if options.quick else 5,
+        workers=options.workers,
+        tasks=QUICK_TASKS if options.quick else None,
+        out_dir=options.out / "skill_transfer",
+        rl_models=dict(options.rl_models),
+    )
+    report = run_physics(config, progress=_quiet)
+    write_report(report, options.out / "skill_transfer" / "physics.json")
+    _write_submissions(report, options.out / "submissions")
+    line = ", ".join(
+        f"{name} {100 * e['sequence_accuracy']['mean']:.1f}/"
+        f"{100 * e['execution_accuracy']['mean']:.1f}%"
+        for name, e in report["agents"].items()
+    )
+    markdown = "## Skill transfer (sequence / execution accuracy)\n\n" + markdown_table(report)
+    data = {
+        name: {k: e[k] for k in ("sequence_accuracy", "execution_accuracy", "failure_reasons")}
+        for name, e in report["agents"].items()
+    }
+    return StageResult("skill transfer (physics)", "done", line, markdown, data)
+
+
+def _write_submissions(report: dict, out_dir: Path) -> list[Path]:
+    """One validated result-submission file per agent of ``report`` (:mod:`.submission`)."""
+    from benchmarks.submission import export
+
+    return export(report, out_dir, command="skillkg leaderboard")
 
 
 def _quiet(message: str) -> None:
     """Progress lines of inner benchmarks go to the log, not between the stage bars."""
 
 
-STAGES: tuple[Callable[[Options], StageResult], ...] = (
-    stage_make_drink,
-    stage_skillkg,
-    stage_kb_query,
-    stage_link_prediction,
-    stage_skill_transfer,
-    stage_rl,
-    stage_env_speed,
-)
+#: The stages in running order, by the name ``--stages`` takes.
+STAGES: dict[str, Callable[[Options], StageResult]] = {
+    "make-drink": stage_make_drink,
+    "skillkg": stage_skillkg,
+    "kb-query": stage_kb_query,
+    "link-prediction": stage_link_prediction,
+    "rl": stage_rl,
+    "skill-transfer": stage_skill_transfer,
+    "env-speed": stage_env_speed,
+}
 
 
 def run_leaderboard(options: Options, console: Console | None = None) -> list[StageResult]:
     """Run every stage and write ``LEADERBOARD.md`` and ``leaderboard.json`` under ``out``."""
     console = console or Console()
     results = []
-    for stage in tqdm(STAGES, desc="leaderboard", unit="stage"):
+    stages = [STAGES[name] for name in options.stages or STAGES]
+    for stage in tqdm(stages, desc="leaderboard", unit="stage"):
         begin = time.perf_counter()
         result = stage(options)
         result.seconds = time.perf_counter() - begin
         results.append(result)
     options.out.mkdir(parents=True, exist_ok=True)
     (options.out / "LEADERBOARD.md").write_text(render_markdown(results, options))
+    from benchmarks.kb_query import machine_info
+
     payload = {
         "quick": options.quick,
+        "seconds": round(sum(r.seconds for r in results), 1),
+        "workers": options.workers,
+        "machine": machine_info(),
         "stages": [
             {"name": r.name, "status": r.status, "seconds": r.seconds, "data": r.data}
             for r in results
         ],
     }
     (options.out / "leaderboard.json").write_text(json.dumps(payload, indent=2, default=str) + "\n")
+    with (options.out / "leaderboard.csv").open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["stage", "status", "summary", "seconds"])
+        writer.writerows([r.name, r.status, r.summary, round(r.seconds, 1)] for r in results)
     console.print(summary_table(results))
     console.print(f"wrote {options.out / 'LEADERBOARD.md'} and {options.out / 'leaderboard.json'}")
     return results
@@ -259,7 +308,8 @@ def render_markdown(results: list[StageResult], options: Options) -> str:
         lines += ["_Quick run (smaller workloads): figures are indicative._", ""]
     lines += ["| stage | status | summary | time (s) |", "|---|---|---|---:|"]
     lines += [f"| {r.name} | {r.status} | {r.summary} | {r.seconds:.1f} |" for r in results]
-    lines.append("")
+    total = sum(r.seconds for r in results)
+    lines += ["", f"Total: {total / 60:.1f} min wall with {options.workers} worker(s).", ""]
     lines += [r.markdown for r in results if r.markdown]
     return "\n".join(lines) + "\n"
 
@@ -282,6 +332,19 @@ def leaderboard_command(
         Path | None, typer.Option("--data", help="SkillKG data root (default: $SKILLKG_DATA).")
     ] = None,
     quick: Annotated[bool, typer.Option("--quick", help="Small workloads (a smoke test).")] = False,
+    workers: Annotated[
+        int, typer.Option("--workers", min=1, help="Processes for training and physics.")
+    ] = min(2, os.cpu_count() or 1),
+    stages: Annotated[
+        str | None,
+        typer.Option("--stages", help=f"Only these stages (comma-separated: {', '.join(STAGES)})."),
+    ] = None,
 ) -> None:
     """Run the leaderboard on the embedded knowledge base and write results/LEADERBOARD.md."""
-    run_leaderboard(Options(out=out, data=data, quick=quick))
+    names = tuple(n.strip() for n in (stages or "").split(",") if n.strip())
+    unknown = [n for n in names if n not in STAGES]
+    if unknown:
+        raise typer.BadParameter(
+            f"unknown stage(s) {unknown}; use {', '.join(STAGES)}", param_hint="--stages"
+        )
+    run_leaderboard(Options(out=out, data=data, quick=quick, workers=workers, stages=names))
