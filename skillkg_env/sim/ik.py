@@ -1,13 +1,15 @@
 """Inverse kinematics of the arm's ``tcp`` site.
 
 A thin wrapper over :func:`dm_control.utils.inverse_kinematics.qpos_from_site_pose`: it
-solves for the six arm joints only, on a private copy of the state (the caller's data is never
-touched), retries from random seeds, maps the answer into the joint limits, verifies the pose
-it reached, and reports an unreachable target as a failed :class:`IKResult` instead of raising.
+solves for the six arm joints only, on a private copy of the model (contacts and constraints
+disabled: only kinematics matter) and of the state (the caller's data is never touched),
+retries from random seeds, maps the answer into the joint limits, verifies the pose it
+reached, and reports an unreachable target as a failed :class:`IKResult` instead of raising.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import logging
 from collections.abc import Callable
@@ -27,6 +29,9 @@ SOLVER_TOLERANCE = 1e-9  # dm_control's err_norm (m + rad) to stop iterating
 MAX_STEPS = 100  # iterations per attempt
 LINEAR_STEP = 0.01  # m, tcp spacing of Cartesian path waypoints
 MAX_JOINT_JUMP = 0.3  # rad, largest joint change allowed between Cartesian waypoints
+_KINEMATICS_ONLY = int(mujoco.mjtDisableBit.mjDSBL_CONTACT) | int(
+    mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+)
 
 
 @dataclass(frozen=True)
@@ -109,7 +114,11 @@ class IKSolver:
 
     def __init__(self, model: mujoco.MjModel, index: RobotIndex | None = None) -> None:
         self.index = index or RobotIndex.from_model(model)
-        self._physics = dm_mujoco.Physics.from_model(wrapper.MjModel(model))
+        # IK needs kinematics only: a private model copy without contacts and constraints
+        # spares dm_control's every-iteration mj_fwdPosition the collision of the whole scene.
+        private = copy.deepcopy(model)
+        private.opt.disableflags |= _KINEMATICS_ONLY
+        self._physics = dm_mujoco.Physics.from_model(wrapper.MjModel(private))
 
     def solve(
         self,

@@ -131,9 +131,15 @@ class CollisionChecker:
                 m.geom_gap[g] = 0.0
             else:
                 m.geom_contype[g], m.geom_conaffinity[g] = WORLD_BIT, 0
-        # The mid-phase prunes by per-body margins, computed by the compiler from the geoms.
+        # The broad and mid phases prune by per-body bits and margins, which the compiler
+        # derived from the geoms: derive them again from the edited geoms, so that pairs no
+        # geom can collide (particles, world against world) never reach the narrow phase.
         for body in moving:
             m.body_margin[body] = max(cfg.margin, cfg.self_margin)
+        for body in range(m.nbody):
+            geoms = slice(m.body_geomadr[body], m.body_geomadr[body] + m.body_geomnum[body])
+            m.body_contype[body] = np.bitwise_or.reduce(m.geom_contype[geoms], initial=0)
+            m.body_conaffinity[body] = np.bitwise_or.reduce(m.geom_conaffinity[geoms], initial=0)
 
     def _attached_relative_pose(self) -> tuple[np.ndarray, np.ndarray] | None:
         if self._attached is None:
@@ -167,13 +173,15 @@ class CollisionChecker:
         mujoco.mj_collision(m, d)
         self.checks += 1
         bad = []
-        for i in range(d.ncon):
-            contact = d.contact[i]
-            b1 = int(m.geom_bodyid[contact.geom1])
-            b2 = int(m.geom_bodyid[contact.geom2])
-            if not self._counts(b1, b2, contact.dist):
+        if d.ncon == 0:
+            return bad
+        contact = d.contact
+        geom1, geom2, dist = contact.geom1.tolist(), contact.geom2.tolist(), contact.dist.tolist()
+        bodies = m.geom_bodyid
+        for g1, g2, distance in zip(geom1, geom2, dist, strict=True):
+            if not self._counts(int(bodies[g1]), int(bodies[g2]), distance):
                 continue
-            bad.append((m.geom(contact.geom1).name, m.geom(contact.geom2).name, contact.dist))
+            bad.append((m.geom(g1).name, m.geom(g2).name, distance))
             if first_only:
                 break
         return bad
@@ -195,7 +203,7 @@ class CollisionChecker:
     def is_valid(self, q: np.ndarray) -> bool:
         """True when ``q`` is inside the joint limits and no counted contact exists."""
         limits = self.index.limits
-        if np.any(q < limits[:, 0]) or np.any(q > limits[:, 1]):
+        if not ((q >= limits[:, 0]) & (q <= limits[:, 1])).all():
             return False
         return not self._counted_contacts(q, first_only=True)
 
@@ -214,7 +222,11 @@ class PlannerConfig:
 
     Attributes:
         timeout: Planning time limit, s.
-        resolution: Joint-space step between checked states along a motion, rad.
+        resolution: Joint-space step (Euclidean norm) between checked states along a
+            motion, rad. With the UR5's lever arms (about 1 m at the base and shoulder, less
+            outward; about 1.55 m for the norm of all six) a step of 12.5 mrad moves no point of
+            the arm more than about 19 mm, so a state between two checked ones lies within
+            10 mm of one of them: within the default 10 mm margin, still collision-free.
         window: Half width of the planning box around zero, rad (joint limits and the start
             and goal always stay inside it).
         seed: Seed of OMPL's process-wide generator, applied once on first use (OMPL keeps
@@ -222,7 +234,7 @@ class PlannerConfig:
     """
 
     timeout: float = 2.0
-    resolution: float = 0.01
+    resolution: float = 0.0125
     window: float = np.pi
     seed: int | None = None
 
@@ -271,9 +283,9 @@ class JointPlanner:
     def motion_valid(self, q0: np.ndarray, q1: np.ndarray) -> bool:
         """True when every state every ``resolution`` rad along the segment is valid."""
         steps = int(np.ceil(np.linalg.norm(q1 - q0) / self.config.resolution))
-        return all(
-            self.checker.is_valid(q0 + (q1 - q0) * t) for t in np.linspace(0, 1, steps + 1)[1:]
-        )
+        states = q0 + np.outer(np.linspace(0, 1, steps + 1)[1:], q1 - q0)
+        is_valid = self.checker.is_valid
+        return all(is_valid(q) for q in states)
 
     def plan(self, start: np.ndarray, goal: np.ndarray) -> PlanResult:
         """A collision-free joint path from ``start`` to ``goal`` (both shape (6,), rad)."""

@@ -92,6 +92,10 @@ class Robot:
                     self._object_of_body[body] = name
         table = self.model.body("table").id
         self._object_of_body[table] = "table"
+        # The same as integers (-1: no object) for the vectorised contact check.
+        self._object_names = [*world.objects, "table"]
+        number = {name: i for i, name in enumerate(self._object_names)}
+        self._object_id = np.array([number.get(n, -1) for n in self._object_of_body])
         self._allowed: Allowed | None = None
         self._steps = 0
         self.contact: tuple[str, str] | None = None
@@ -143,27 +147,40 @@ class Robot:
         return False
 
     def _forbidden_contact(self) -> tuple[str, str] | None:
+        """The first contact the current motion may not make: (mover, object), or None.
+
+        Each contact is read both ways round, as (mover, other): it is forbidden when the
+        mover is the robot or the held object and the other is an object (or the table) that
+        is neither held, nor part of the robot, nor allowed (:class:`Allowed`).
+        """
         data = self.data
-        if data.ncon == 0:
+        n = data.ncon
+        if n == 0:
             return None
         bodies = self.model.geom_bodyid
-        b1 = bodies[data.contact.geom1[: data.ncon]]
-        b2 = bodies[data.contact.geom2[: data.ncon]]
-        allowed = self._allowed
-        for a, b in zip(b1, b2, strict=True):
-            for mover, other in ((a, b), (b, a)):
-                name = self._object_of_body[other]
-                if not name:
-                    continue  # a particle, the floor, or the robot itself
-                held = self.held is not None and self._object_of_body[mover] == self.held
-                if not (self._robot_body[mover] or held) or name == self.held:
-                    continue
-                if self._robot_body[other]:
-                    continue
-                if name in allowed.touch or (held and name in allowed.held_touch):
-                    continue
-                return (str(self._object_of_body[mover]) or "robot", str(name))
-        return None
+        b1 = bodies[data.contact.geom1[:n]]
+        b2 = bodies[data.contact.geom2[:n]]
+        movers = np.stack([b1, b2], axis=1).ravel()  # contact by contact, both ways round
+        others = np.stack([b2, b1], axis=1).ravel()
+        allowed, names = self._allowed, self._object_names
+        touch = np.array([name in allowed.touch for name in names] + [False])
+        held_touch = np.array([name in allowed.held_touch for name in names] + [False])
+        held_id = names.index(self.held) if self.held is not None else -2
+        other_id, mover_id = self._object_id[others], self._object_id[movers]
+        held = mover_id == held_id
+        forbidden = (
+            (other_id >= 0)
+            & (self._robot_body[movers] | held)
+            & (other_id != held_id)
+            & ~self._robot_body[others]
+            & ~touch[other_id]
+            & ~(held & held_touch[other_id])
+        )
+        if not forbidden.any():
+            return None
+        k = int(np.argmax(forbidden))
+        mover = str(self._object_of_body[movers[k]]) or "robot"
+        return (mover, str(self._object_of_body[others[k]]))
 
     def _result(self, result: TrackResult, what: str) -> None:
         if result.status == "unstable":
