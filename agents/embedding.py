@@ -20,6 +20,11 @@ geometry, so that the four models' different scales do not matter) and *relation
 Only the knowledge base's graph and the learned embeddings are used. A new task the
 knowledge base does not hold is placed by its objects alone.
 
+The weights are not tuned on any test task: unless they are given to the constructor,
+:meth:`EmbeddingAgent.fit` selects them by leave-one-out on the knowledge base's own prior
+templates (:mod:`agents.choice_selection`) and keeps the table in
+:attr:`EmbeddingAgent.choice_selection`. Given weights are used as they are (no selection).
+
 Early stopping uses a held-out slice of the knowledge base's triples
 (:func:`agents.kge.validation.split_validation`) and the compact filtered MRR of
 :mod:`agents.kge.validation`; the held-out triples are not trained on.
@@ -43,6 +48,13 @@ import torch
 from torch import Tensor
 
 from agents.base import Agent
+from agents.choice_selection import (
+    DEFAULT_WEIGHTS,
+    ChoiceSelection,
+    ChoiceWeights,
+    held_out_edges,
+    leave_one_out,
+)
 from agents.kge.configs import CONFIGS, KGEConfig
 from agents.kge.neighbourhood import Paths, neighbourhood_distance, relation_paths
 from agents.kge.training import History, load_checkpoint, save_checkpoint, train_kge
@@ -81,6 +93,16 @@ class EmbeddingAgent(Agent):
         node_weight: Weight of the distance between the two task nodes' own embeddings.
         object_hops: Longest relation path of the objects' neighbourhoods (0: the object
             embeddings alone).
+
+    The four weights default to ``None``: if all are, :meth:`fit` selects them by
+    leave-one-out on the knowledge base's priors (:meth:`select_choice_weights`; until then
+    :data:`agents.choice_selection.DEFAULT_WEIGHTS` apply). If any is given, the given ones
+    (the others at their defaults) are used and nothing is selected.
+
+    Attributes:
+        weights_source: ``"selected"`` (leave-one-out on the priors), ``"given"`` or
+            ``"default"`` (not fitted, or loaded without a knowledge base).
+        choice_selection: The leave-one-out selection (weights and table), or ``None``.
     """
 
     def __init__(
@@ -89,15 +111,24 @@ class EmbeddingAgent(Agent):
         config: KGEConfig | None = None,
         seed: int = 0,
         valid_fraction: float = 0.05,
-        object_weight: float = 1.0,
-        type_weight: float = 1.0,
-        node_weight: float = 0.0,
-        object_hops: int = 2,
+        object_weight: float | None = None,
+        type_weight: float | None = None,
+        node_weight: float | None = None,
+        object_hops: int | None = None,
     ) -> None:
         if model not in CONFIGS:
             raise ValueError(f"unknown embedding model {model!r}; known: {', '.join(CONFIGS)}")
         if not 0.0 <= valid_fraction < 1.0:
             raise ValueError(f"valid_fraction must lie in [0, 1), got {valid_fraction}")
+        given = (object_weight, type_weight, node_weight, object_hops)
+        self.select_weights = all(value is None for value in given)
+        self.weights_source = "default" if self.select_weights else "given"
+        self.choice_selection: ChoiceSelection | None = None
+        d = DEFAULT_WEIGHTS
+        object_weight = d.object_weight if object_weight is None else object_weight
+        type_weight = d.type_weight if type_weight is None else type_weight
+        node_weight = d.node_weight if node_weight is None else node_weight
+        object_hops = d.object_hops if object_hops is None else object_hops
         for label, weight in (("object_weight", object_weight), ("type_weight", type_weight),
                               ("node_weight", node_weight)):  # fmt: skip
             if weight < 0 or not math.isfinite(weight):
@@ -119,6 +150,9 @@ class EmbeddingAgent(Agent):
     # ------------------------------------------------------------------ fitting
     def fit(self, kb: KnowledgeBase) -> EmbeddingAgent:
         """Train the embedding model on the knowledge base's triples; returns ``self``.
+
+        Unless weights were given to the constructor, the choice weights are then selected by
+        leave-one-out on the knowledge base's priors (:meth:`select_choice_weights`).
 
         Raises:
             ValueError: If the knowledge base holds no triples.
@@ -145,7 +179,51 @@ class EmbeddingAgent(Agent):
             seed=self.seed,
         )
         self._set_index(index.names)
+        if self.select_weights:
+            self.select_choice_weights(kb)
         return self
+
+    @property
+    def choice_weights(self) -> ChoiceWeights:
+        """The weights the agent scores with now."""
+        return ChoiceWeights(
+            self.type_weight, self.object_weight, self.object_hops, self.node_weight
+        )
+
+    def select_choice_weights(
+        self,
+        kb: KnowledgeBase,
+        priors: Sequence[str] | None = None,
+        grid: Sequence[ChoiceWeights] | None = None,
+    ) -> ChoiceSelection:
+        """Select and adopt the choice weights by leave-one-out on the knowledge base's priors.
+
+        See :func:`agents.choice_selection.leave_one_out`; a held-out prior is seen only by
+        its task type and objects, and neither it nor its containing/contained templates are
+        candidates.
+
+        Args:
+            kb: The knowledge base the agent was fitted on.
+            priors: The priors to hold out (default: every template with an action sequence).
+            grid: The settings to try (default :func:`agents.choice_selection.choice_grid`).
+
+        Returns:
+            The selection, also stored as :attr:`choice_selection`.
+
+        Raises:
+            ValueError: If the agent is not fitted.
+        """
+        self._require_fitted()
+
+        def scorer(held_out: str, candidates: Sequence[str], weights: ChoiceWeights) -> list[float]:
+            return self._scores(kb, held_out, candidates, weights, held_out=True)
+
+        selection = leave_one_out(kb, scorer, priors, grid)
+        chosen = selection.selected
+        self.type_weight, self.object_weight = chosen.type_weight, chosen.object_weight
+        self.object_hops, self.node_weight = chosen.object_hops, chosen.node_weight
+        self.choice_selection, self.weights_source = selection, "selected"
+        return selection
 
     def _set_index(self, names: Sequence[str]) -> None:
         self.names = tuple(names)
@@ -180,23 +258,32 @@ class EmbeddingAgent(Agent):
             self._paths[key] = relation_paths(kb, name, hops) if kb.has_entity(name) else {}
         return self._paths[key]
 
-    def _task_distance(self, kb: KnowledgeBase, task: str, prior: str) -> float | None:
-        """Distance of the tasks' relation neighbourhoods other than their objects."""
-        paths = {
-            path: members
-            for path, members in self._neighbourhoods(kb, task, 1).items()
-            if path and path != ("object",)
-        }
+    def _task_distance(
+        self, kb: KnowledgeBase, task: str, prior: str, held_out: bool = False
+    ) -> float | None:
+        """Distance of the tasks' relation neighbourhoods other than their objects.
+
+        ``held_out``: ``task`` is a prior held out for validation, seen by its new-task edges
+        (:func:`agents.choice_selection.held_out_edges`) only.
+        """
+        if held_out:
+            reached: dict[tuple[str, ...], set[str]] = {}
+            for relation, tail in held_out_edges(kb, task):
+                reached.setdefault((relation,), set()).add(tail)
+            view = {path: frozenset(members) for path, members in reached.items()}
+        else:
+            view = self._neighbourhoods(kb, task, 1)
+        paths = {path: members for path, members in view.items() if path and path != ("object",)}
         prior_paths = self._neighbourhoods(kb, prior, 1)
         return neighbourhood_distance(paths, prior_paths, self._unit_vector)
 
-    def _object_distance(self, kb: KnowledgeBase, task: str, prior: str) -> float | None:
+    def _object_distance(self, kb: KnowledgeBase, task: str, prior: str, hops: int) -> float | None:
         """Mean neighbourhood distance of the two tasks' objects, paired role by role."""
         distances = []
         for new, old in zip(_task_objects(kb, task), _task_objects(kb, prior), strict=False):
             d = neighbourhood_distance(
-                self._neighbourhoods(kb, new, self.object_hops),
-                self._neighbourhoods(kb, old, self.object_hops),
+                self._neighbourhoods(kb, new, hops),
+                self._neighbourhoods(kb, old, hops),
                 self._unit_vector,
             )
             if d is not None:
@@ -215,6 +302,17 @@ class EmbeddingAgent(Agent):
             ValueError: If the agent is not fitted, a prior is unknown to it, or the task
                 has neither an embedding nor objects with one.
         """
+        return self._scores(kb, task, priors, self.choice_weights)
+
+    def _scores(
+        self,
+        kb: KnowledgeBase,
+        task: str,
+        priors: Sequence[str],
+        weights: ChoiceWeights,
+        held_out: bool = False,
+    ) -> list[float]:
+        """The scores of :meth:`scores` under ``weights`` (``held_out``: see _task_distance)."""
         self._require_fitted()
         for prior in priors:
             self.embedding(prior)  # unknown priors raise here
@@ -227,14 +325,17 @@ class EmbeddingAgent(Agent):
         out = []
         for prior in priors:
             distance = 0.0
-            if known and self.node_weight > 0:
+            if known and weights.node_weight > 0:
                 gap = self._unit_vector(task) - self._unit_vector(prior)
-                distance += self.node_weight * float(gap.norm())
-            for weight, term in ((self.type_weight, self._task_distance),
-                                 (self.object_weight, self._object_distance)):  # fmt: skip
-                value = term(kb, task, prior) if weight > 0 else None
+                distance += weights.node_weight * float(gap.norm())
+            if weights.type_weight > 0:
+                value = self._task_distance(kb, task, prior, held_out)
                 if value is not None:
-                    distance += weight * value
+                    distance += weights.type_weight * value
+            if weights.object_weight > 0:
+                value = self._object_distance(kb, task, prior, weights.object_hops)
+                if value is not None:
+                    distance += weights.object_weight * value
             out.append(-distance)
         return out
 
@@ -254,6 +355,9 @@ class EmbeddingAgent(Agent):
     @classmethod
     def load(cls, path: str | Path, **weights: float) -> EmbeddingAgent:
         """Load an agent saved by :meth:`save` (``weights``: the constructor's score weights).
+
+        No knowledge base is at hand, so nothing is selected: without ``weights`` the defaults
+        apply until :meth:`select_choice_weights` is called.
 
         Raises:
             ValueError: If the file is not a checkpoint or holds no entity names.

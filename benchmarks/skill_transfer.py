@@ -12,6 +12,7 @@ import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from agents.choice_selection import METHOD as CHOICE_WEIGHTS_METHOD
 from kg.makedrink import Catalogue, build_make_drink_kb, ground_truth, load_catalogue, oracle_bound
 from kg.store import KnowledgeBase
 from kg.transfer import sequence_matches, transfer
@@ -76,19 +77,26 @@ def run_symbolic(
         "tests": [t.key for t in tests],
         "oracle_sequence_accuracy": oracle.bound,
         "category_baseline_accuracy": oracle.category_baseline,
+        "choice_weights_selection": CHOICE_WEIGHTS_METHOD,
         "agents": {},
     }
     for name in agents:
         choices: list[Choice] = []
+        weights: dict[str, object] = {}
         for seed in range(seeds):
             progress(f"[skill transfer] {name} seed {seed}")
             agent = make_agent(name, seed)
             agent.fit(kb)  # type: ignore[attr-defined]
+            selection = getattr(agent, "choice_selection", None)
+            if selection is not None:  # weights selected on the priors, never on the tests
+                weights[str(seed)] = selection.as_dict()
             for test in tests:
                 chosen = agent.choose(kb, test.name, priors)  # type: ignore[attr-defined]
                 correct = judge(kb, catalogue, test.key, chosen)
                 choices.append(Choice(name, seed, test.key, test.task_type, chosen, correct))
         report["agents"][name] = summarise(choices, seeds)  # type: ignore[index]
+        if weights:
+            report["agents"][name]["choice_weights"] = weights  # type: ignore[index]
     return report
 
 
@@ -135,4 +143,19 @@ def markdown_table(report: dict[str, object]) -> str:
             f"| {name} | {100 * acc['mean']:.2f} ± {100 * acc['std']:.2f} | {' | '.join(cells)} | "
             f"{'—' if paper is None else f'{paper[0]:.2f}'} |"
         )
+    selected = [
+        f"{name} seed {seed}: type {w['selected']['type_weight']:g}, object "
+        f"{w['selected']['object_weight']:g}, hops {w['selected']['object_hops']}, node "
+        f"{w['selected']['node_weight']:g} (leave-one-out {100 * w['selected_accuracy']:.1f}% of "
+        f"{w['table'][0]['total']} priors, {w['reachable']} reachable by any candidate)"
+        for name, entry in report["agents"].items()  # type: ignore[union-attr]
+        for seed, w in entry.get("choice_weights", {}).items()
+    ]
+    if selected:
+        lines += [
+            "",
+            f"Embedding agents' choice weights selected by {report['choice_weights_selection']}:",
+            "",
+            *(f"- {line}" for line in selected),
+        ]
     return "\n".join(lines) + "\n"

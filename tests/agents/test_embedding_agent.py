@@ -67,7 +67,7 @@ def test_task_outside_the_kb_is_placed_by_its_objects(fitted, kb):
 
 def test_save_and_load_give_identical_scores(fitted, kb, tmp_path):
     path = fitted.save(tmp_path / "agent.pt")
-    loaded = EmbeddingAgent.load(path)
+    loaded = EmbeddingAgent.load(path, **fitted.choice_weights.as_dict())  # selected weights
     assert loaded.name == "distmult" and loaded.names == fitted.names
     assert loaded.scores(kb, "Pour_Coffee_e.t", PRIORS) == fitted.scores(kb, "Pour_Coffee_e.t",
                                                                           PRIORS)  # fmt: skip
