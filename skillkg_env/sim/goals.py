@@ -16,12 +16,16 @@ Per task type (:func:`check_goal`; the thresholds are the module constants):
   water) and taken out of the cup; any other drink stirred (the spoon's bowl circled
   :data:`MIN_TURNS` times inside the cup, particles moving) or swirled (the held cup moved
   round :data:`MIN_TURNS` times, upright). A carbonated drink foams over when a moving spoon
-  touches it (a modelling rule: the gas is not simulated): stirring it fails. A tea bag is
+  touches it (a modelling rule: the gas is not simulated): stirring it fails. A powder,
+  granules or leaves (:data:`SOLID_FORMS`) settle unless a spoon stirs them (a modelling rule:
+  dissolving is not simulated): swirling the cup does not mix them. A tea bag is
   porous (liquid particles pass through its pouch, see :mod:`skillkg_env.sim.world`): it
   steeps while its pouch is below the water's surface.
 * **Make**: the beverage in the cup as for Pour, the water poured (:data:`POUR_FRACTION` of its
   dose), mixed as for Stir.
-* Always: nothing held, the cup and every object standing upright (nothing knocked over).
+* Always: nothing held, the cup and every object standing upright (nothing knocked over),
+  nothing but a tea bag inside the cup (a sachet or a can dropped in it has not been poured:
+  its particles are in the cup only because their container is).
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ UPRIGHT_TILT = math.radians(25)  # rad, an object standing (or lying flat) tilts
 HEAP_HEIGHT = 0.03  # m, above a container's cavity a particle still counts as in it
 SAMPLE_EVERY = 10  # physics steps between trace samples
 MOVING_SPEED = 0.01  # m/s, below this a held cup or the spoon counts as still
+SOLID_FORMS = frozenset({"powder", "granules", "leaves"})  # forms only a spoon mixes
 
 
 def _cavity_of(world: World, name: str):
@@ -383,11 +388,12 @@ def _mixed(world: World, trace: Trace, form: str, cup: str) -> list[str]:
         return out
     moving = trace.particle_travel >= MIN_PARTICLE_TRAVEL
     stirred = trace.stir_turns >= MIN_TURNS and moving
-    swirled = trace.swirl_turns >= MIN_TURNS and moving
+    swirled = trace.swirl_turns >= MIN_TURNS and moving and form not in SOLID_FORMS
     if not (stirred or swirled):
+        settles = f" ({form} settles unless a spoon stirs it)" if form in SOLID_FORMS else ""
         out.append(
-            f"not mixed: spoon {trace.stir_turns:.1f} turns, cup {trace.swirl_turns:.1f} turns, "
-            f"particles moved {trace.particle_travel:.3f} m"
+            f"not mixed{settles}: spoon {trace.stir_turns:.1f} turns, cup "
+            f"{trace.swirl_turns:.1f} turns, particles moved {trace.particle_travel:.3f} m"
         )
     if form == "sparkling_liquid" and trace.foam_time >= FOAM_TIME:
         out.append(f"foamed over: the spoon stirred the carbonated drink {trace.foam_time:.2f} s")
@@ -399,8 +405,11 @@ def _tidy(world: World, cup: str) -> list[str]:
     for name in world.objects:
         if name in held(world):
             continue
-        if world.objects[name].kind == "tea_bag" and in_cup(world, name, cup):
-            continue  # a bag in the cup leans as it likes
+        if name != cup and in_cup(world, name, cup):
+            if world.objects[name].kind == "tea_bag":
+                continue  # a bag in the cup leans as it likes
+            out.append(f"{name} is inside the cup")
+            continue
         if not upright(world, name):
             out.append(f"{name} knocked over")
         elif world.pose(name)[0][2] < TABLE_TOP_Z - 0.05:

@@ -114,6 +114,25 @@ def test_stirring_a_carbonated_drink_with_a_spoon_foams_it_over(catalogue, kb):
     assert goal.measures["stir_turns"] >= goals.MIN_TURNS  # it was stirred, and foamed
 
 
+def test_a_sachet_dropped_into_the_cup_is_not_poured(catalogue, kb):
+    steps = transferred(kb, "Pour_Tea_a", "Pour_Milk_c")  # a tea bag's sequence on a sachet
+    result, goal = run(catalogue, "Pour_Milk_c", steps)
+    assert all(step.success for step in result.steps)  # the sachet really went into the cup
+    counts = goal.measures["particles"]["milk_c.o"]
+    assert counts["in_cup"] > 0  # its powder is in the cup only inside its sachet
+    assert not result.success
+    assert "milk_c is inside the cup" in goal.unmet
+
+
+def test_swirling_does_not_mix_a_powder(catalogue, kb):
+    steps = transferred(kb, "Stir_Soda_c", "Stir_Milk_d")  # a soda's swirl on cocoa powder
+    result, goal = run(catalogue, "Stir_Milk_d", steps)
+    assert all(step.success for step in result.steps)
+    assert goal.measures["swirl_turns"] >= goals.MIN_TURNS  # it was swirled
+    assert not result.success
+    assert any("settles unless a spoon stirs it" in u for u in goal.unmet)
+
+
 def test_trace_counts_turns_of_the_spoon_inside_the_cup(catalogue):
     world = build_world(catalogue, "Stir_Milk_a", seed=0, randomization=NOMINAL)
     trace = goals.Trace(world)
