@@ -208,9 +208,15 @@ def stage_rl(options: Options) -> StageResult:
         if extractor == "gnn":  # the skill-transfer stage evaluates these in physics
             for run in entry["runs"]:
                 options.rl_models[f"{algo}:{run['seed']}"] = str(run["model_path"])
-    table = markdown_table(report)
-    line = f"see rl/ ({len(report.get('template_selection', {}))} template-selection agents)"
-    return StageResult("RL baselines", "done", line, "## RL baselines\n\n" + table, report)
+    table = markdown_table(report)  # it has its own heading
+    cells = []
+    for agent, entry in report.get("template_selection", {}).items():
+        symbolic = entry["summary"].get("symbolic", {})
+        if symbolic.get("status") == "done":
+            accuracy = 100 * symbolic["sequence_accuracy"]["mean"]
+            cells.append(f"{agent} {accuracy:.1f}%")
+    line = "test sequence accuracy: " + ", ".join(cells) if cells else "see rl/"
+    return StageResult("RL baselines", "done", line, table, report)
 
 
 def stage_skill_transfer(options: Options) -> StageResult:
