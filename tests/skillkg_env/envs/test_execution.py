@@ -93,9 +93,10 @@ def test_stepwise_execution_leaves_the_state_on_failure(symbolic, catalogue) -> 
     assert symbolic.state == start
 
 
-def test_physics_is_named_but_unavailable_until_registered(catalogue, kb) -> None:
-    if execution.available("physics"):
-        pytest.skip("a physics executor is registered")
+def test_a_missing_physics_backend_is_reported(restore_physics, catalogue, kb) -> None:
+    assert execution.available("physics")  # the MuJoCo backend ships with the package
+    register_executor("physics", "skillkg_env.no_such_sim:PhysicsExecutor")
+    assert not execution.available("physics")
     with pytest.raises(execution.ExecutionUnavailableError, match="not available yet"):
         make_executor("physics", ExecutorContext(catalogue, kb))
     with pytest.raises(ValueError, match="unknown execution 'real'"):

@@ -12,7 +12,7 @@ import gymnasium as gym
 import pytest
 
 from kg.makedrink import build_make_drink_kb
-from skillkg_env.execution import available
+from skillkg_env.execution import PHYSICS_ENTRY_POINT, available, register_executor
 from skillkg_env.options import ARGUMENTS, OptionError
 from tests.skillkg_env.envs.conftest import ENV_IDS, PRIMITIVE_ID, TEMPLATE_IDS
 
@@ -113,12 +113,15 @@ def test_kb_addresses_must_be_neo4j_uris() -> None:
         gym.make("SkillKG/AllTasks-v0", kb=42)
 
 
-def test_physics_execution_is_not_available_yet() -> None:
-    if available("physics"):
-        pytest.skip("a physics executor is registered")
-    for env_id in (TEMPLATE_IDS[0], PRIMITIVE_ID):
-        with pytest.raises(RuntimeError, match=r"not available yet.*PhysicsExecutor"):
-            gym.make(env_id, execution="physics")
+def test_a_missing_physics_backend_fails_at_make() -> None:
+    assert available("physics")
+    register_executor("physics", "skillkg_env.no_such_sim:PhysicsExecutor")
+    try:
+        for env_id in (TEMPLATE_IDS[0], PRIMITIVE_ID):
+            with pytest.raises(RuntimeError, match=r"not available yet.*PhysicsExecutor"):
+                gym.make(env_id, execution="physics")
+    finally:
+        register_executor("physics", PHYSICS_ENTRY_POINT)
 
 
 def test_a_kb_holding_test_sequences_is_refused(catalogue) -> None:
