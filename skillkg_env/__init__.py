@@ -29,19 +29,19 @@ from gymnasium.envs.registration import register
 
 register(
     id="SkillKG/Pour-v0",
-    entry_point="skillkg_env.envs.template_env:PourEnv",
+    entry_point="skillkg_env.envs.template_tasks:PourEnv",
 )
 register(
     id="SkillKG/Stir-v0",
-    entry_point="skillkg_env.envs.template_env:StirEnv",
+    entry_point="skillkg_env.envs.template_tasks:StirEnv",
 )
 register(
     id="SkillKG/MakeDrink-v0",
-    entry_point="skillkg_env.envs.template_env:MakeDrinkEnv",
+    entry_point="skillkg_env.envs.template_tasks:MakeDrinkEnv",
 )
 register(
     id="SkillKG/AllTasks-v0",
-    entry_point="skillkg_env.envs.template_env:AllTasksEnv",
+    entry_point="skillkg_env.envs.template_tasks:AllTasksEnv",
 )
 register(
     id="SkillKG/MakeDrinkPrimitives-v0",

@@ -38,7 +38,8 @@ def _class_of(env_id: str) -> type:
 def test_registration_uses_string_entry_points(env_id: str) -> None:
     spec = gym.spec(env_id)
     assert isinstance(spec.entry_point, str)
-    assert re.fullmatch(r"skillkg_env\.envs\.(template_env|primitive_env):\w+Env", spec.entry_point)
+    pattern = r"skillkg_env\.envs\.(template_tasks|primitive_env):\w+Env"
+    assert re.fullmatch(pattern, spec.entry_point)
     assert spec.namespace == "SkillKG" and spec.version == 0
     assert env_id == _class_of(env_id).ENV_ID
 
