@@ -188,7 +188,10 @@ def stage_link_prediction(options: Options) -> StageResult:
         data[split] = {a: e["summary"] for a, e in report["agents"].items()}  # type: ignore[union-attr]
         best = max(data[split].items(), key=lambda item: item[1]["filtered/mrr"]["mean"])
         summary.append(f"{split}: best {best[0]} MRR {100 * best[1]['filtered/mrr']['mean']:.1f}")
-        sections.append(lp.markdown_table(report))
+        sections.append(
+            lp.markdown_table(report)
+            + f"\n![{split} link prediction](link_prediction/{split}.png)\n"
+        )
     line = "; ".join(summary) + (f"; {skipped}" if skipped else "")
     markdown = (
         "## Link prediction\n\n" + "\n".join(sections) + (f"\n{skipped}\n" if skipped else "")
@@ -242,7 +245,11 @@ def stage_skill_transfer(options: Options) -> StageResult:
         f"{100 * e['execution_accuracy']['mean']:.1f}%"
         for name, e in report["agents"].items()
     )
-    markdown = "## Skill transfer (sequence / execution accuracy)\n\n" + markdown_table(report)
+    markdown = (
+        "## Skill transfer (sequence / execution accuracy)\n\n"
+        + markdown_table(report)
+        + "\n![skill transfer](skill_transfer/physics.png)\n"
+    )
     data = {
         name: {k: e[k] for k in ("sequence_accuracy", "execution_accuracy", "failure_reasons")}
         for name, e in report["agents"].items()
