@@ -12,7 +12,7 @@ from skillkg_env.sim import goals
 from skillkg_env.sim.scene import AREA_SIZE, area_position
 from skillkg_env.sim.world import NOMINAL, Randomization, build_world
 from skillkg_env.sim.world_layout import particle_spec
-from tests.skillkg_env.sim.helpers import unnamed_elements, warnings
+from tests.skillkg_env.sim.helpers import step_seconds, unnamed_elements, warnings
 
 
 @pytest.fixture(scope="module")
@@ -118,3 +118,14 @@ def test_unknown_entity_is_a_clear_error(catalogue):
     world = build_world(catalogue, "Pour_Tea_a", seed=0, randomization=NOMINAL)
     with pytest.raises(KeyError, match="not in the world of Pour_Tea_a"):
         world.sim_name("coffee_e.o")
+
+
+def test_every_templates_world_compiles_steps_one_second_quietly_and_is_named(catalogue):
+    for template in catalogue.templates:
+        world = build_world(catalogue, template, seed=0)
+        assert unnamed_elements(world.model) == [], template
+        start = {name: world.pose(name)[0].copy() for name in world.objects}
+        step_seconds(world.model, world.data, 1.0)
+        assert warnings(world.data) == {}, template
+        for name, pos in start.items():  # nothing moved off by itself at rest
+            assert np.linalg.norm(world.pose(name)[0] - pos) < 0.01, (template, name)
