@@ -152,12 +152,18 @@ def build_scene(specs: Sequence[ObjectSpec] = ()) -> mjcf.RootElement:
             c, s = math.cos(spec.yaw), math.sin(spec.yaw)
             rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
             add_particles(root, spec.name, spec.particles, local @ rotation.T + base)
-    _add_home_key(root)
+    add_home_key(root)
     return root
 
 
-def _add_home_key(root: mjcf.RootElement) -> None:
-    """Add the ``home`` keyframe; its qpos layout is read from a first compilation."""
+def add_home_key(root: mjcf.RootElement) -> None:
+    """(Re)write the ``home`` keyframe; its qpos layout is read from a first compilation.
+
+    Any keyframe already in ``root`` is removed first, so a scene whose bodies changed after
+    it was composed (:mod:`skillkg_env.sim.world_models`) gets a key of the right size.
+    """
+    for key in root.find_all("key"):
+        key.remove()
     model = compile_scene(root)
     index = robot.RobotIndex.from_model(model)
     qpos = model.qpos0.copy()

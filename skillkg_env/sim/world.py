@@ -52,7 +52,7 @@ import numpy as np
 from kg.makedrink.model import Beverage, Catalogue, Template
 from skillkg_env.sim.particles import PARTICLE_TAG
 from skillkg_env.sim.robot import RobotIndex
-from skillkg_env.sim.scene import AREAS, build_scene, compile_scene, object_body_id
+from skillkg_env.sim.scene import AREAS, add_home_key, build_scene, compile_scene, object_body_id
 from skillkg_env.sim.world_layout import (
     LIQUID_FORMS,
     SPOONFUL,
@@ -67,7 +67,6 @@ from skillkg_env.sim.world_layout import (
 )
 from skillkg_env.sim.world_models import (
     PIN_WELD,
-    add_home_key,
     add_pin_welds,
     attach_tea_bag,
     fill,

@@ -1,9 +1,10 @@
-"""MJCF pieces the world adds to a scene: particles, stock plugs, pin welds, the tea bag, keys.
+"""MJCF pieces the world adds to a scene: particles, stock plugs, pin welds, the tea bag.
 
 :func:`skillkg_env.sim.scene.build_scene` composes the platform, the robot and the objects; the
 world then fills the containers (:func:`fill`), declares the scoop's inactive pin welds
 (:func:`add_pin_welds`), attaches its tea bags (:func:`attach_tea_bag`, a model of this module:
-:func:`tea_bag_on_string`) and rewrites the ``home`` keyframe (:func:`add_home_key`).
+:func:`tea_bag_on_string`); the world then rewrites the ``home`` keyframe
+(:func:`skillkg_env.sim.scene.add_home_key`).
 """
 
 from __future__ import annotations
@@ -16,14 +17,12 @@ from dm_control import mjcf
 
 from skillkg_env.sim import objects, robot
 from skillkg_env.sim.particles import PARTICLE_TAG, add_particles, pack
-from skillkg_env.sim.robot import RobotIndex
 from skillkg_env.sim.scene import (
     DROP_CLEARANCE,
     GRASP_WELD_SOLREF,
     GRASP_WELD_SUFFIX,
     ObjectSpec,
     area_position,
-    compile_scene,
 )
 from skillkg_env.sim.world_layout import (
     DENSITY,
@@ -63,20 +62,6 @@ def _add_stock_plug(root: mjcf.RootElement, obj: SimObject, stock: Stock, rgba) 
         conaffinity=1,
         friction=objects.OBJECT_FRICTION,
     )
-
-
-def add_home_key(root: mjcf.RootElement) -> None:
-    """(Re)write the ``home`` keyframe for the scene's current bodies."""
-    for key in root.find_all("key"):
-        key.remove()
-    model = compile_scene(root)
-    index = RobotIndex.from_model(model)
-    qpos = model.qpos0.copy()
-    qpos[index.qpos_adr] = robot.HOME_QPOS
-    ctrl = np.zeros(model.nu)
-    ctrl[index.actuator_ids] = robot.HOME_QPOS
-    ctrl[index.gripper_actuator_id] = robot.GRIPPER_OPEN
-    root.keyframe.add("key", name="home", qpos=qpos, ctrl=ctrl)
 
 
 def object_specs(
