@@ -60,16 +60,10 @@ def time_symbolic(env_id: str, episodes: int, seed: int = 0, **kwargs: object) -
 
 def time_physics_episode(env_id: str, seed: int = 0) -> dict[str, object]:
     """One physics episode of ``env_id`` on its first test task with the right prior."""
-    probe = gym.make(env_id, split="test", execution="symbolic")
-    task = probe.unwrapped.task_names[0]
-    action = 0
-    for candidate in range(int(probe.action_space.n)):
-        probe.reset(seed=seed, options={"task": task})
-        if probe.step(candidate)[4]["sequence_correct"]:
-            action = candidate
-            break
-    probe.close()
     env = gym.make(env_id, split="test", execution="physics")
+    task = env.unwrapped.task_names[0]
+    correct = env.unwrapped.correct_actions(task)
+    action = correct[0] if correct else 0
     begin = time.perf_counter()
     cpu = time.process_time()
     env.reset(seed=seed, options={"task": task})

@@ -135,18 +135,10 @@ def _rl_chooser(name: str, seed: int, config: PhysicsConfig) -> Callable[[Any, s
 
 def _oracle_chooser(env: gym.Env) -> Callable[[Any, str], int]:
     """The first prior whose transfer equals the task's ground truth (else prior 0)."""
-    memo: dict[str, int] = {}
-    probe = gym.make(ENV_ID, split="test", execution="symbolic")
 
     def choose(obs: Any, task: str) -> int:
-        if task not in memo:
-            memo[task] = 0
-            for action in range(int(probe.action_space.n)):
-                probe.reset(seed=0, options={"task": task})
-                if probe.step(action)[4]["sequence_correct"]:
-                    memo[task] = action
-                    break
-        return memo[task]
+        correct = env.unwrapped.correct_actions(task)
+        return correct[0] if correct else 0
 
     return choose
 

@@ -149,6 +149,24 @@ class TemplateSelectionEnv(gym.Env):
         """The tasks this environment samples."""
         return tuple(t.key for t in self.tasks)
 
+    def correct_actions(self, task: str) -> tuple[int, ...]:
+        """The actions whose prior transfers to ``task``'s ground-truth sequence, in order.
+
+        The oracle of the benchmarks' bounds and of tests (it reads the ground truth, so an
+        agent must not call it); nothing is executed.
+
+        Raises:
+            KeyError: If the catalogue has no template ``task``.
+        """
+        template = self.catalogue.template(task)
+        truth, _ = self._truth(template)
+        correct = []
+        for action, prior in enumerate(self.candidates):
+            predicted, _, failure = self._transfer(prior, template)
+            if failure is None and sequence_matches(predicted, truth):
+                correct.append(action)
+        return tuple(correct)
+
     # ------------------------------------------------------------------ API
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

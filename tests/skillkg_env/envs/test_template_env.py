@@ -180,3 +180,20 @@ def test_a_user_catalogue_file(tmp_path) -> None:
     env.step(0)
     with pytest.raises(FileNotFoundError):
         gym.make(ALL, catalogue=str(tmp_path / "missing.toml"))
+
+
+def test_correct_actions_are_the_steps_judged_correct() -> None:
+    env = gym.make("SkillKG/AllTasks-v0")
+    for task in ("Pour_Tea_e", "Stir_Milk_d", "Make_Tea_c"):
+        judged = []
+        for action in range(int(env.action_space.n)):
+            env.reset(seed=0, options={"task": task})
+            judged.append(env.step(action)[4]["sequence_correct"])
+        correct = env.unwrapped.correct_actions(task)
+        assert correct and correct == tuple(a for a, ok in enumerate(judged) if ok)
+    assert env.unwrapped.candidate_names[env.unwrapped.correct_actions("Pour_Tea_e")[0]] == (
+        "Pour_Soda_a"
+    )
+    with pytest.raises(KeyError):
+        env.unwrapped.correct_actions("Nope")
+    env.close()

@@ -14,17 +14,9 @@ import skillkg_env  # noqa: F401
 
 def _right_and_wrong(env: gym.Env, task: str) -> tuple[int, int]:
     """The first prior whose transfer is the task's ground truth, and the first that is not."""
-    probe = gym.make("SkillKG/AllTasks-v0", execution="symbolic")
-    right = wrong = None
-    for action in range(int(probe.action_space.n)):
-        probe.reset(seed=0, options={"task": task})
-        correct = probe.step(action)[4]["sequence_correct"]
-        if correct and right is None:
-            right = action
-        if not correct and wrong is None:
-            wrong = action
-    probe.close()
-    return right, wrong
+    correct = env.unwrapped.correct_actions(task)
+    wrong = next(a for a in range(int(env.action_space.n)) if a not in correct)
+    return correct[0], wrong
 
 
 def test_gymnasium_check_env_in_physics() -> None:
