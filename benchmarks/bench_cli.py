@@ -3,14 +3,26 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, TypeVar
 
 import typer
 
 from kg.errors import KGError
 
+T = TypeVar("T")
+
 bench_app = typer.Typer(help="Run the benchmarks: link prediction and skill transfer.")
+
+
+def _run(benchmark: Callable[..., T], *args: object, **kwargs: object) -> T:
+    """Run a benchmark; a knowledge-base or argument error exits with code 2 and its message."""
+    try:
+        return benchmark(*args, **kwargs)
+    except (KGError, ValueError) as error:
+        typer.secho(f"error: {error}", err=True, fg=typer.colors.RED)
+        raise typer.Exit(code=2) from error
 
 
 def _agents(text: str) -> list[str]:
@@ -41,11 +53,7 @@ def link_prediction(
     from benchmarks.link_prediction import markdown_table, run_benchmark, write_report
 
     names = _agents(agents)
-    try:
-        report = run_benchmark(split, names, seeds, data, make_drink, progress=typer.echo)
-    except (KGError, ValueError) as error:
-        typer.secho(f"error: {error}", err=True, fg=typer.colors.RED)
-        raise typer.Exit(code=2) from error
+    report = _run(run_benchmark, split, names, seeds, data, make_drink, progress=typer.echo)
     typer.echo(markdown_table(report))
     for path in write_report(report, out):
         typer.echo(f"wrote {path}")
@@ -86,13 +94,13 @@ def skill_transfer(
     from benchmarks.skill_transfer import markdown_table, run_symbolic
 
     out = out or Path("results/skill_transfer/symbolic.json")
-    try:
-        report = run_symbolic(
-            lambda name, seed: make_agent(name, seed=seed), names, seeds, progress=typer.echo
-        )
-    except (KGError, ValueError) as error:
-        typer.secho(f"error: {error}", err=True, fg=typer.colors.RED)
-        raise typer.Exit(code=2) from error
+    report = _run(
+        run_symbolic,
+        lambda name, seed: make_agent(name, seed=seed),
+        names,
+        seeds,
+        progress=typer.echo,
+    )
     table = markdown_table(report)
     typer.echo(table)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -123,11 +131,7 @@ def _skill_transfer_physics(
         rl_timesteps=rl_timesteps,
         out_dir=out.parent / "rl",
     )
-    try:
-        report = run_physics(config, progress=typer.echo)
-    except (KGError, ValueError) as error:
-        typer.secho(f"error: {error}", err=True, fg=typer.colors.RED)
-        raise typer.Exit(code=2) from error
+    report = _run(run_physics, config, progress=typer.echo)
     typer.echo(markdown_table(report))
     for path in write_report(report, out):
         typer.echo(f"wrote {path}")
