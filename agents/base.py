@@ -67,7 +67,7 @@ class Agent(ABC):
 class TripleScorer(Protocol):
     """An embedding model that scores all tails and all heads of a batch of queries.
 
-    This is the protocol :func:`benchmarks.ranking.evaluate` ranks with.
+    This is the protocol :func:`kg.evaluation.ranking.evaluate` ranks with.
     """
 
     def score_tails(self, heads: Tensor, relations: Tensor) -> Tensor:

@@ -3,33 +3,17 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, TypeVar
+from typing import Annotated
 
 import typer
 
-from kg.errors import KGError
+from benchmarks import evaluator_speed
+from benchmarks.common.cli import names as _names
+from benchmarks.common.cli import run_or_exit as _run
 
-T = TypeVar("T")
-
-bench_app = typer.Typer(help="Run the benchmarks: link prediction and skill transfer.")
-
-
-def _run(benchmark: Callable[..., T], *args: object, **kwargs: object) -> T:
-    """Run a benchmark; a knowledge-base or argument error exits with code 2 and its message."""
-    try:
-        return benchmark(*args, **kwargs)
-    except (KGError, ValueError) as error:
-        typer.secho(f"error: {error}", err=True, fg=typer.colors.RED)
-        raise typer.Exit(code=2) from error
-
-
-def _agents(text: str) -> list[str]:
-    names = [name.strip() for name in text.split(",") if name.strip()]
-    if not names:
-        raise typer.BadParameter("name at least one agent", param_hint="--agents")
-    return names
+bench_app = typer.Typer(help="Run the benchmarks.")
+bench_app.command("evaluator-speed")(evaluator_speed.command)
 
 
 @bench_app.command("link-prediction")
@@ -52,7 +36,7 @@ def link_prediction(
     """Train each agent per seed, select on valid MRR, report filtered test metrics."""
     from benchmarks.link_prediction import markdown_table, run_benchmark, write_report
 
-    names = _agents(agents)
+    names = _names(agents, "--agents")
     report = _run(run_benchmark, split, names, seeds, data, make_drink, progress=typer.echo)
     typer.echo(markdown_table(report))
     for path in write_report(report, out):
@@ -83,7 +67,7 @@ def skill_transfer(
     """Choose a prior for every make-drink test template; judge the sequence (and execute it)."""
     from agents.registry import make_agent
 
-    names = _agents(agents)
+    names = _names(agents, "--agents")
     if execution not in ("none", "physics"):
         raise typer.BadParameter(
             f"unknown execution {execution!r}; use none or physics", param_hint="--execution"

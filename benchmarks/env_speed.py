@@ -22,7 +22,7 @@ from pathlib import Path
 import gymnasium as gym
 
 import skillkg_env  # noqa: F401  (registers the SkillKG/* ids)
-from benchmarks.kb_query import machine_info
+from benchmarks.common.machine import machine_info
 
 #: Goal of the symbolic template environments, episodes per second on one core.
 SYMBOLIC_GOAL_EPS = 1000.0

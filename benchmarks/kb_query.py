@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import gc
 import json
-import platform
 import random
 import sys
 import time
@@ -30,6 +29,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from benchmarks.common.machine import machine_info
 from kg.store import KnowledgeBase, MemoryStore
 
 #: Goals of the embedded store (p50, microseconds) by the largest depth they apply to.
@@ -286,18 +286,6 @@ def run_benchmark(
                 kb.close()
         report["results"][backend] = [asdict(row) for row in rows]  # type: ignore[index]
     return report
-
-
-def machine_info() -> dict[str, object]:
-    """Describe the machine a benchmark ran on."""
-    import os
-
-    return {
-        "platform": platform.platform(),
-        "python": sys.version.split()[0],
-        "processor": platform.processor() or platform.machine(),
-        "cpus": os.cpu_count(),
-    }
 
 
 def format_report(report: dict[str, object]) -> str:

@@ -292,7 +292,7 @@ def run_leaderboard(options: Options, console: Console | None = None) -> list[St
         results.append(result)
     options.out.mkdir(parents=True, exist_ok=True)
     (options.out / "LEADERBOARD.md").write_text(render_markdown(results, options))
-    from benchmarks.kb_query import machine_info
+    from benchmarks.common.machine import machine_info
 
     payload = {
         "quick": options.quick,

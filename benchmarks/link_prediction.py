@@ -21,7 +21,7 @@ from pathlib import Path
 import pandas as pd
 import torch
 
-from benchmarks.ranking import evaluate
+from kg.evaluation.ranking import evaluate
 
 #: The paper's Table 2 (filtered or raw is not stated), in percent.
 PAPER_TABLE2: dict[str, dict[str, float]] = {
@@ -200,7 +200,7 @@ def run_benchmark(
     thread (give one worker per core). The agents' training stops at a time budget, so the
     number of epochs (and so the figures) can differ from a one-process run.
     """
-    from benchmarks.kb_query import machine_info
+    from benchmarks.common.machine import machine_info
 
     if seeds < 1:
         raise ValueError(f"seeds must be >= 1, got {seeds}")

@@ -70,7 +70,7 @@ def run_benchmark(
     trials: int = 5, seed: int = 0, templates: Sequence[str] | None = None, workers: int = 1
 ) -> dict[str, object]:
     """Execute every template's ground truth over ``trials`` seeds; aggregate the outcomes."""
-    from benchmarks.kb_query import machine_info
+    from benchmarks.common.machine import machine_info
     from kg.makedrink import load_catalogue
 
     catalogue = load_catalogue()

@@ -144,7 +144,7 @@ def time_executions(seed: int = 0) -> dict[str, dict[str, object]]:
 
 def run_benchmark(seed: int = 0) -> dict[str, object]:
     """Every figure of the module docstring."""
-    from benchmarks.kb_query import machine_info
+    from benchmarks.common.machine import machine_info
 
     executions = time_executions(seed)
     make = executions["Make_Drink"]

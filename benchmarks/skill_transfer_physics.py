@@ -279,7 +279,7 @@ def summarise_agent(records: Sequence[dict[str, Any]], seeds: int) -> dict[str, 
 
 def run_physics(config: PhysicsConfig, progress: Callable[[str], None] = print) -> dict[str, Any]:
     """Run the benchmark (see the module docstring); the report is JSON-serialisable."""
-    from benchmarks.kb_query import machine_info
+    from benchmarks.common.machine import machine_info
     from kg.makedrink import load_catalogue
 
     begin = time.perf_counter()

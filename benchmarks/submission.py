@@ -244,7 +244,7 @@ def make_submission(
         commit, found_dirty = git_commit()
         dirty = found_dirty if dirty is None else dirty
     if machine is None:
-        from benchmarks.kb_query import machine_info
+        from benchmarks.common.machine import machine_info
 
         machine = report.get("machine") or machine_info()  # type: ignore[assignment]
     submission: dict[str, object] = {

@@ -24,14 +24,6 @@ from agents.kge.configs import (
     TransEConfig,
     config_from_dict,
 )
-from agents.kge.line_bfs import (
-    CdfSampler,
-    LineBFS,
-    LineBFSConfig,
-    bfs_contexts,
-    fit_line_bfs,
-    negative_sampler,
-)
 from agents.kge.models import DistMult, TransE, pairwise_distance
 from agents.kge.rgcn import RGCN, BasisRGCNConv
 from agents.kge.training import (
@@ -45,6 +37,14 @@ from agents.kge.training import (
     train_kge,
 )
 from agents.kge.validation import filtered_mrr, split_validation
+from kg.embedding.line_bfs import (
+    CdfSampler,
+    LineBFS,
+    LineBFSConfig,
+    bfs_contexts,
+    fit_line_bfs,
+    negative_sampler,
+)
 
 __all__ = [
     "CONFIGS",

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Literal
 
-from agents.kge.line_bfs import LineBFSConfig
+from kg.embedding.line_bfs import LineBFSConfig
 
 __all__ = [
     "CONFIGS",

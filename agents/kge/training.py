@@ -32,9 +32,9 @@ from torch import Tensor
 from tqdm.auto import tqdm
 
 from agents.kge.configs import CONFIGS, KGEConfig, RGCNConfig, config_from_dict
-from agents.kge.line_bfs import fit_line_bfs
 from agents.kge.models import DistMult, TransE
 from agents.kge.rgcn import RGCN
+from kg.embedding.line_bfs import fit_line_bfs
 
 __all__ = [
     "MODELS",

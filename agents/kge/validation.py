@@ -1,6 +1,6 @@
 """A compact filtered MRR for early stopping inside agents.
 
-The reported numbers come from ``benchmarks.ranking``, which agents never import. Same
+The reported numbers come from ``kg.evaluation.ranking``, which agents never import. Same
 protocol as the benchmark: both sides, filtered, realistic 1-based ranks (the mean of the
 optimistic and the pessimistic rank), vectorised per batch with a dense filter mask.
 

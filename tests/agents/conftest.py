@@ -20,15 +20,6 @@ def toy_triples(num_entities: int = 30, num_relations: int = 3, per_relation: in
 
 
 @pytest.fixture
-def one_thread():
-    """Small tensor work is fastest on one thread (the embedding tests use it)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
-@pytest.fixture
 def toy() -> torch.Tensor:
     """60 triples over 30 entities and 3 relations."""
     return toy_triples()

@@ -11,8 +11,8 @@ import pytest
 import torch
 
 from agents.kge import LineBFSConfig, fit_line_bfs, train_kge
-from benchmarks.ranking import evaluate
 from kg.datasets import load_named_split
+from kg.evaluation.ranking import evaluate
 
 pytestmark = [pytest.mark.slow, pytest.mark.skillkg_data, pytest.mark.usefixtures("one_thread")]
 

@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from agents.kge import filtered_mrr, split_validation
-from benchmarks.ranking import evaluate
+from kg.evaluation.ranking import evaluate
 
 from .conftest import toy_triples
 

@@ -1,4 +1,4 @@
-"""Tests of the rank-based link-prediction evaluator (benchmarks.ranking)."""
+"""Tests of the rank-based link-prediction evaluator (kg.evaluation.ranking)."""
 
 from __future__ import annotations
 
@@ -10,14 +10,13 @@ import numpy as np
 import pytest
 import torch
 
-from benchmarks.metrics import METRICS, METRICS_BY_KEY, compute_metrics
-from benchmarks.ranking import (
+from kg.evaluation.metrics import METRICS, METRICS_BY_KEY, compute_metrics
+from kg.evaluation.ranking import (
     FilterIndex,
     LinkScorer,
     PrecomputedScorer,
     TripleScorer,
     evaluate,
-    main,
 )
 
 FIXTURE = Path(__file__).parent / "data" / "pykeen_reference.npz"
@@ -347,8 +346,3 @@ def test_filter_index_lookup():
     assert index.offsets.tolist() == [0, 2, 3]
     rows, cols = index.lookup(torch.tensor([0, 5, 1]), torch.tensor([3, 2, 0]))
     assert rows.tolist() == [0, 1] and cols.tolist() == [1, 0]
-
-
-def test_cli_without_bench_prints_help(capsys):
-    main([])
-    assert "--bench" in capsys.readouterr().out

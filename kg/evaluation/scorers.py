@@ -1,4 +1,4 @@
-"""Adapters that give any model the :class:`~benchmarks.ranking.LinkScorer` interface.
+"""Adapters that give any model the :class:`~kg.evaluation.ranking.LinkScorer` interface.
 
 * :class:`TripleScorer` wraps a model that only scores triples elementwise (PyG ``KGEModel``).
 * :class:`PrecomputedScorer` serves stored score matrices (used in tests and fixtures).
@@ -11,7 +11,7 @@ from collections.abc import Callable
 import torch
 from torch import Tensor
 
-from benchmarks.triples import check_triples
+from kg.evaluation.triples import check_triples
 
 
 class TripleScorer:

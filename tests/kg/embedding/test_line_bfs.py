@@ -4,7 +4,13 @@ from fractions import Fraction
 import pytest
 import torch
 
-from agents.kge import LineBFS, LineBFSConfig, bfs_contexts, fit_line_bfs, negative_sampler
+from kg.embedding.line_bfs import (
+    LineBFS,
+    LineBFSConfig,
+    bfs_contexts,
+    fit_line_bfs,
+    negative_sampler,
+)
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 

@@ -30,18 +30,15 @@ Example:
 
 from __future__ import annotations
 
-import argparse
-import os
-import time
 from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 
 import torch
 from torch import Tensor
 
-from benchmarks.metrics import RankingResult
-from benchmarks.scorers import PrecomputedScorer, TripleScorer
-from benchmarks.triples import check_triples
+from kg.evaluation.metrics import RankingResult
+from kg.evaluation.scorers import PrecomputedScorer, TripleScorer
+from kg.evaluation.triples import check_triples
 
 __all__ = [
     "FilterIndex",
@@ -281,64 +278,3 @@ def evaluate(
         num_entities=num_entities,
         num_relations=num_relations,
     )
-
-
-def _bench(repeats: int = 5, threads: int = 2) -> None:
-    """Time the evaluator on a synthetic graph the size of SkillKG and print the figures."""
-    torch.set_num_threads(threads)
-    num_e, num_r, n, dim = 3064, 18, 13148, 200
-    gen = torch.Generator().manual_seed(0)
-    flat = torch.randint(num_e * num_r * num_e, (2 * n,), generator=gen).unique()
-    flat = flat[torch.randperm(flat.numel(), generator=gen)[:n]]  # n distinct triples
-    triples = torch.stack([flat // (num_r * num_e), (flat // num_e) % num_r, flat % num_e], 1)
-    ent = torch.randn(num_e, dim, generator=gen) / dim**0.5
-    rel = torch.randn(num_r, dim, generator=gen)
-
-    class DistMult:
-        def score_tails(self, h: Tensor, r: Tensor) -> Tensor:
-            return (ent[h] * rel[r]) @ ent.T
-
-        def score_heads(self, r: Tensor, t: Tensor) -> Tensor:
-            return (ent[t] * rel[r]) @ ent.T
-
-    model = DistMult()
-    with torch.inference_mode():
-        pre = PrecomputedScorer(
-            triples,
-            model.score_tails(triples[:, 0], triples[:, 1]),
-            model.score_heads(triples[:, 1], triples[:, 2]),
-        )
-    for label, scorer in (
-        ("precomputed scores (evaluator only)", pre),
-        ("DistMult dim 200 (scoring included)", model),
-    ):
-        evaluate(scorer, triples, num_e, filter_triples=triples)  # warm-up
-        times = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            res = evaluate(scorer, triples, num_e, filter_triples=triples)
-            times.append(time.perf_counter() - t0)
-        times.sort()
-        print(
-            f"{label}: median {times[len(times) // 2]:.3f} s, best {times[0]:.3f} s "
-            f"({2 * n} queries, {num_e} entities, {torch.get_num_threads()} torch threads, "
-            f"{os.cpu_count()} CPUs); goal <= 0.5 s {'met' if times[0] <= 0.5 else 'NOT met'}"
-        )
-    print(res.summary())
-
-
-def main(argv: list[str] | None = None) -> None:
-    """Command line: ``python -m benchmarks.ranking --bench``."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--bench", action="store_true", help="time on a synthetic graph")
-    parser.add_argument("--threads", type=int, default=2, help="torch threads for --bench")
-    parser.add_argument("--repeats", type=int, default=5, help="timed repeats for --bench")
-    args = parser.parse_args(argv)
-    if not args.bench:
-        parser.print_help()
-        return
-    _bench(repeats=args.repeats, threads=args.threads)
-
-
-if __name__ == "__main__":
-    main()

@@ -1,0 +1,8 @@
+"""What every benchmark shares: machine information, report writing and CLI helpers.
+
+* :mod:`~benchmarks.common.machine`: :func:`machine_info`, the machine a run measured.
+* :mod:`~benchmarks.common.report`: :func:`write_report`, the JSON report and its companions
+  (Markdown, CSV, plot) written beside it.
+* :mod:`~benchmarks.common.cli`: the ``skillkg bench`` conventions (errors exit with code 2,
+  comma-separated name lists).
+"""
