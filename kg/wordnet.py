@@ -88,22 +88,36 @@ class WordNet:
         self.synsets, self.index, self.exceptions, self.root = synsets, index, exceptions, root
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str] | None = None) -> WordNet:
-        """Reads the noun database (about 1 s; cached per directory by :func:`load_wordnet`).
+    def load(cls, path: str | os.PathLike[str] | None = None, pos: str = "noun") -> WordNet:
+        """Reads the database of one part of speech (cached by :func:`load_wordnet`).
+
+        Args:
+            path: WordNet ``dict`` directory (default :func:`wordnet_dir`).
+            pos: ``"noun"`` (default) or ``"verb"``; the suffix rules of :meth:`morphy` are
+                the noun rules either way (verb inflections come from ``verb.exc`` only).
 
         Raises:
             WordNetError: A file is missing (names it and the package that installs it).
         """
+        if pos not in ("noun", "verb"):
+            raise WordNetError(f"pos must be 'noun' or 'verb', got {pos!r}")
         root = wordnet_dir(path)
-        files = {name: root / name for name in ("data.noun", "index.noun", "noun.exc")}
-        for name, file in files.items():
+        files = {
+            kind: root / f"{prefix}.{pos}" if prefix != "exc" else root / f"{pos}.exc"
+            for kind, prefix in (
+                ("data.noun", "data"),
+                ("index.noun", "index"),
+                ("noun.exc", "exc"),
+            )
+        }
+        for file in files.values():
             if not file.is_file():
                 raise WordNetError(
                     f"WordNet file {file} not found: install Debian's WordNet data "
                     f"(apt-get install wordnet-base) or set ${ENV_WORDNET} to a WordNet 3.0 "
-                    f"dict directory holding {name}"
+                    f"dict directory holding {file.name}"
                 )
-        synsets = dict(_read_data(files["data.noun"]))
+        synsets = dict(_read_data(files["data.noun"], pos[0]))
         index = dict(_read_index(files["index.noun"]))
         exceptions: dict[str, list[str]] = {}
         for line in files["noun.exc"].read_text(encoding="utf-8").splitlines():
@@ -161,12 +175,12 @@ class WordNet:
 
 
 @functools.lru_cache(maxsize=4)
-def load_wordnet(path: str | None = None) -> WordNet:
-    """:meth:`WordNet.load`, cached per directory (``None``: the default directory)."""
-    return WordNet.load(path)
+def load_wordnet(path: str | None = None, pos: str = "noun") -> WordNet:
+    """:meth:`WordNet.load`, cached per directory and part of speech."""
+    return WordNet.load(path, pos)
 
 
-def _read_data(path: Path):  # -> Iterator[tuple[str, Synset]]
+def _read_data(path: Path, pos: str = "n"):  # -> Iterator[tuple[str, Synset]]
     with path.open(encoding="utf-8", errors="replace") as f:
         for line in f:
             if line.startswith("  "):  # the licence header
@@ -182,7 +196,7 @@ def _read_data(path: Path):  # -> Iterator[tuple[str, Synset]]
             hyper = tuple(
                 ptrs[4 * k + 1]
                 for k in range(count)
-                if ptrs[4 * k] in HYPERNYM_POINTERS and ptrs[4 * k + 2] == "n"
+                if ptrs[4 * k] in HYPERNYM_POINTERS and ptrs[4 * k + 2] == pos
             )
             yield offset, Synset(offset, lemmas, hyper, gloss.strip())
 
