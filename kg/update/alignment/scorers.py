@@ -98,13 +98,49 @@ def string_scores(task: AlignmentTask) -> Scores:
     return Scores("string", _masked(task, sim))
 
 
+@dataclass(frozen=True)
+class Embedding:
+    """LINE-BFS vectors of a graph's entities, to score several tasks on one graph.
+
+    Attributes:
+        index: Entity name -> row of :attr:`vectors`.
+        vectors: ``[N, dim]`` float64 embeddings.
+        d_max: The largest possible Euclidean distance between two of them.
+        stats: LINE-BFS training statistics.
+    """
+
+    index: dict[str, int]
+    vectors: Tensor
+    d_max: float
+    stats: dict[str, float]
+
+
+def fit_embedding(
+    triples: Sequence[tuple[str, str, str]], config: LineBFSConfig | None = None, seed: int = 0
+) -> Embedding:
+    """Trains LINE-BFS on the graph of ``triples`` (relations are not used by LINE)."""
+    config = config or LineBFSConfig()
+    graph = EncodedGraph.from_triples(triples)
+    if not graph.names:
+        raise AlignmentError("LINE-BFS needs a graph with at least one triple")
+    model, stats = fit_line_bfs(graph.edge_index, len(graph.names), config, seed=seed)
+    vectors = model.embedding().double()
+    halves = 2 if config.order == "both" else 1
+    if config.normalize:
+        d_max = 2.0 * math.sqrt(halves)
+    else:
+        d_max = float(torch.cdist(vectors, vectors).max())
+    return Embedding(graph.index, vectors, d_max, dict(stats))
+
+
 def line_bfs_scores(
     task: AlignmentTask,
     config: LineBFSConfig | None = None,
     seed: int = 0,
     missing: str = "error",
+    embedding: Embedding | None = None,
 ) -> Scores:
-    """LINE-BFS on the task's graph; similarity ``1 - D / D_max`` (eq. 7).
+    """LINE-BFS similarity ``1 - D / D_max`` of every query and candidate (eq. 7).
 
     Args:
         task: The task; its candidates must occur in its graph.
@@ -113,6 +149,8 @@ def line_bfs_scores(
         missing: What to do with a query that has no edge (so no embedding): ``"error"``,
             or ``"zero"``: similarity 0 to every candidate (never aligned; its counterpart
             ranks in the middle of the ties). ``stats["no_embedding"]`` counts them.
+        embedding: Vectors already trained on the task's graph (``config`` and ``seed``
+            are then not used).
 
     Raises:
         AlignmentError: A candidate (or, with ``missing="error"``, a query) is not in the
@@ -120,24 +158,27 @@ def line_bfs_scores(
     """
     if missing not in ("error", "zero"):
         raise AlignmentError(f"missing must be 'error' or 'zero', got {missing!r}")
-    config = config or LineBFSConfig()
-    graph = EncodedGraph.from_triples(task.triples)
-    c_ids = graph.ids(task.candidates, "candidates")
-    present = [q in graph.index for q in task.queries]
-    if missing == "error" or all(present):
-        q_ids = graph.ids(task.queries, "queries")
-    else:
-        q_ids = torch.tensor([graph.index.get(q, 0) for q in task.queries], dtype=torch.long)
-    model, stats = fit_line_bfs(graph.edge_index, len(graph.names), config, seed=seed)
-    emb = model.embedding().double()
-    halves = 2 if config.order == "both" else 1
-    d_max = 2.0 * math.sqrt(halves) if config.normalize else float(torch.cdist(emb, emb).max())
-    dist = torch.cdist(emb[q_ids], emb[c_ids])
-    sim = (1.0 - dist / d_max).clamp(0.0, 1.0)
-    absent = ~torch.tensor(present)
-    sim[absent] = 0.0
-    stats = dict(stats) | {"no_embedding": float(absent.sum())}
-    return Scores("line-bfs", _masked(task, sim), d_max, stats)
+    embedding = embedding or fit_embedding(task.triples, config, seed)
+    index = embedding.index
+    lost = [c for c in task.candidates if c not in index]
+    if lost:
+        raise AlignmentError(
+            f"{len(lost)} candidates are not in the graph LINE-BFS embeds (e.g. {lost[:3]})"
+        )
+    present = torch.tensor([q in index for q in task.queries])
+    if missing == "error" and not bool(present.all()):
+        lost = [q for q in task.queries if q not in index]
+        raise AlignmentError(
+            f"{len(lost)} queries are not in the graph LINE-BFS embeds (e.g. {lost[:3]}); "
+            "add their triples to the task, pass missing='zero', or use string similarity"
+        )
+    q_ids = torch.tensor([index.get(q, 0) for q in task.queries], dtype=torch.long)
+    c_ids = torch.tensor([index[c] for c in task.candidates], dtype=torch.long)
+    dist = torch.cdist(embedding.vectors[q_ids], embedding.vectors[c_ids])
+    sim = (1.0 - dist / embedding.d_max).clamp(0.0, 1.0)
+    sim[~present] = 0.0
+    stats = embedding.stats | {"no_embedding": float((~present).sum())}
+    return Scores("line-bfs", _masked(task, sim), embedding.d_max, stats)
 
 
 def combine(string: Scores, embedding: Scores, weight: float) -> Scores:

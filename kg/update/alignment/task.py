@@ -104,13 +104,3 @@ class EncodedGraph:
             tails.append(index.setdefault(t, len(index)))
         edge_index = torch.tensor([heads, tails], dtype=torch.long)
         return cls(tuple(index), edge_index, index)
-
-    def ids(self, names: Sequence[str], what: str) -> Tensor:
-        """Node ids of ``names``; raises naming the first that is not in the graph."""
-        missing = [n for n in names if n not in self.index]
-        if missing:
-            raise AlignmentError(
-                f"{len(missing)} {what} are not in the graph LINE-BFS embeds (e.g. "
-                f"{missing[:3]}); add their triples to the task or use string similarity"
-            )
-        return torch.tensor([self.index[n] for n in names], dtype=torch.long)
