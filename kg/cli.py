@@ -14,8 +14,10 @@ import typer
 from kg.errors import KGError
 from kg.store import KnowledgeBase
 from kg.summary import make_drink_summary, skillkg_summary
+from kg.update.fuse_cli import fuse_command
 
 kb_app = typer.Typer(help="Inspect a knowledge base (SkillKG or our make-drink knowledge).")
+kb_app.command("fuse")(fuse_command)
 
 DataOption = Annotated[
     Path | None,

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 #: Fixtures of the Neo4j test server (``neo4j_settings``, ``neo4j_driver``) for every package.
-pytest_plugins = ["tests.neo4j_fixtures"]
+pytest_plugins = ["tests.neo4j_fixtures", "tests.sparql_fixtures"]
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DATA_ROOT = REPO_ROOT.parent / "shared" / "datasets" / "skillkg"

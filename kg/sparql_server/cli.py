@@ -47,11 +47,14 @@ def start(
         Path | None, typer.Option(help="WordNet dict directory (default /usr/share/wordnet).")
     ] = None,
     timeout: Annotated[float, typer.Option(help="Seconds to wait for the first answer.")] = 30.0,
+    with_wordnet: Annotated[
+        bool, typer.Option(help="Serve the WordNet graph too (off: a quicker build).")
+    ] = True,
     cache_dir: CacheDir = None,
 ) -> None:
     """Build the store if needed, start the server, print the export line of its endpoint."""
     try:
-        info = server.start(port, data, wordnet, cache_dir, timeout)
+        info = server.start(port, data, wordnet, cache_dir, timeout, include_wordnet=with_wordnet)
     except server.SparqlServerError as e:
         raise _fail(e) from e
     except OSError as e:  # missing data or WordNet files

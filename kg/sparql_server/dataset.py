@@ -290,15 +290,16 @@ def wordnet_nquads(wordnet_path: Path | None = None) -> bytes:
     return ("\n".join(lines) + "\n").encode("utf-8")
 
 
-def source_digest(data: Path, wordnet_path: Path | None) -> str:
+def source_digest(data: Path, wordnet_path: Path | None, wordnet: bool = True) -> str:
     """A hash of every input file (contents) and :data:`BUILD_VERSION`: the build's cache key."""
     from kg.wordnet import wordnet_dir
 
-    digest = hashlib.sha256(BUILD_VERSION.encode())
+    digest = hashlib.sha256(f"{BUILD_VERSION} wordnet={wordnet}".encode())
     root = construction_dir(data)
     files = sorted(p for p in root.rglob("*") if p.is_file())
-    wn = wordnet_dir(wordnet_path)
-    files += [wn / n for n in ("data.noun", "index.noun", "noun.exc")]
+    if wordnet:
+        wn = wordnet_dir(wordnet_path)
+        files += [wn / n for n in ("data.noun", "index.noun", "noun.exc")]
     for path in files:
         digest.update(str(path.name).encode())
         digest.update(path.read_bytes() if path.is_file() else b"-")

@@ -181,10 +181,10 @@ def _data_root(data: str | os.PathLike[str] | None) -> Path:
 
 
 def ensure_store(
-    paths: ServerPaths, data: Path, wordnet: Path | None, log: Log
+    paths: ServerPaths, data: Path, wordnet: Path | None, log: Log, include_wordnet: bool = True
 ) -> tuple[Path, str, dict[str, int]]:
     """Builds the store for the current source files unless it exists (removes older ones)."""
-    digest = source_digest(data, wordnet)
+    digest = source_digest(data, wordnet if include_wordnet else None, include_wordnet)
     target = paths.store(digest)
     counts_file = target / "skillkg-contents.json"
     if counts_file.is_file():
@@ -195,13 +195,14 @@ def ensure_store(
     shutil.rmtree(tmp, ignore_errors=True)
     log(f"building the endpoint's store from {construction_dir(data)} and WordNet")
     started = time.monotonic()
-    store, contents = build_store(data, tmp, wordnet)
+    store, contents = build_store(data, tmp, wordnet, wordnet=include_wordnet)
     del store  # closes the RocksDB files before the move
     counts = {
         k: getattr(contents, k)
         for k in ("resources", "abstracts", "triples", "redirects", "skipped_lines")
     }
     counts["missed"] = len(contents.missed)
+    counts["wordnet"] = int(include_wordnet)
     (tmp / "skillkg-contents.json").write_text(json.dumps(counts) + "\n", encoding="utf-8")
     os.replace(tmp, target)
     log(f"store built in {time.monotonic() - started:.1f} s: {counts}")
@@ -255,6 +256,7 @@ def start(
     cache_dir: str | os.PathLike[str] | None = None,
     timeout_s: float = 30.0,
     *,
+    include_wordnet: bool = True,
     log: Log = _stderr,
 ) -> ServerInfo:
     """Builds the store if needed, starts the server and waits until it answers a query.
@@ -265,6 +267,7 @@ def start(
         wordnet: WordNet ``dict`` directory (default ``$SKILLKG_WORDNET`` or Debian's).
         cache_dir: Cache root; the server's files go under ``<cache_dir>/sparql``.
         timeout_s: Seconds to wait for the first answer once the process is started.
+        include_wordnet: Also serve the WordNet graph (building it takes some 15 s more).
         log: Receives progress lines (default: stderr).
 
     Raises:
@@ -288,7 +291,7 @@ def start(
         oxigraph = find_oxigraph()
         root = _data_root(data)
         store, digest, counts = ensure_store(
-            paths, root, Path(wordnet) if wordnet is not None else None, log
+            paths, root, Path(wordnet) if wordnet is not None else None, log, include_wordnet
         )
         cmd = [
             oxigraph,

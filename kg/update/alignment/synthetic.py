@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kg.schema import parse_name
 from kg.update.alignment.task import AlignmentError, AlignmentTask
 from kg.wordnet import WordNet, load_wordnet
 
@@ -118,10 +119,12 @@ class Renamer:
     def rename(self, name: str) -> str:
         """A view-B name for ``name`` (same layer suffix)."""
         stem, suffix = (name[:-2], name[-2:]) if name[-2:-1] == "." else (name, "")
-        words = stem.split("_")
-        if suffix == ".a" and len(words) == 2 and len(words[1]) == 6:  # template action
+        parsed = parse_name(name) if suffix == ".a" else None
+        if parsed is not None and parsed.identifier is not None:  # template action
             digest = "".join(_HASH_CHARS[i] for i in self.rng.integers(len(_HASH_CHARS), size=6))
-            return f"{self._word(words[0], self.verbs)}_{digest}{suffix}"
+            verb = "_".join(self._word(w, self.verbs) for w in parsed.stem.split("_"))
+            return f"{verb}_{digest}{suffix}"
+        words = stem.split("_")
         wn = self.verbs if suffix == ".a" else self.nouns
         if suffix == ".t":  # task: a verb, then nouns
             words = [self._word(words[0], self.verbs)] + [
