@@ -186,7 +186,9 @@ def retrieve(
     out = {n: Retrieved(n) for n in names}
     for start in range(0, len(names), BATCH):
         chunk = names[start : start + BATCH]
-        keys = {DBR + resource_name(n): n for n in chunk}
+        keys: dict[str, list[str]] = {}
+        for n in chunk:  # names that differ only in layer share a resource (room.o, room.l)
+            keys.setdefault(DBR + resource_name(n), []).append(n)
         values = " ".join(_iri(k) for k in keys)
         query = (
             f"SELECT ?key ?s ?p ?o WHERE {{ VALUES ?key {{ {values} }} "
@@ -194,19 +196,16 @@ def retrieve(
             "BIND(COALESCE(?r, ?key) AS ?s) ?s ?p ?o }"
         )
         for row in source.select(query):
-            name = keys.get(row["key"]["value"])
-            if name is None:
-                continue
-            found = out[name]
-            found.resource = row["s"]["value"]
-            found.redirected = row["s"]["value"] != row["key"]["value"]
             predicate, obj = row["p"]["value"], row["o"]
-            if predicate == DBO + "abstract":
-                found.abstract = obj["value"]
-                continue
             relation = _relation(predicate, relations)
-            if relation is not None and obj["type"] == "uri" and obj["value"].startswith(DBR):
-                found.facts.append((relation, obj["value"], predicate))
+            for name in keys.get(row["key"]["value"], ()):
+                found = out[name]
+                found.resource = row["s"]["value"]
+                found.redirected = row["s"]["value"] != row["key"]["value"]
+                if predicate == DBO + "abstract":
+                    found.abstract = obj["value"]
+                elif relation is not None and obj["type"] == "uri" and obj["value"].startswith(DBR):
+                    found.facts.append((relation, obj["value"], predicate))
     for found in out.values():
         found.facts = sorted(set(found.facts))
     return out

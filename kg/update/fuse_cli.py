@@ -110,12 +110,16 @@ def fuse_command(
     """Fuse DBpedia-style facts (hypernym, ingredient, typeof) into the knowledge base."""
     from kg.update.candidates import UpdateRejectedError
     from kg.update.external import HttpEndpoint
-    from kg.update.fusion import DEFAULT_THRESHOLD, DEFAULT_WEIGHT, Aligner, fuse, plan_fusion
 
     begin = time.perf_counter()
     try:
         source = HttpEndpoint(_endpoint(endpoint), timeout_s=timeout)
-        source.select("SELECT * WHERE { ?s ?p ?o } LIMIT 1")  # fails fast when down
+        source.select("SELECT * WHERE { ?s ?p ?o } LIMIT 1")  # fails fast, before torch loads
+    except (KGError, ValueError) as e:
+        raise _fail(str(e)) from e
+    from kg.update.fusion import DEFAULT_THRESHOLD, DEFAULT_WEIGHT, Aligner, fuse, plan_fusion
+
+    try:
         aligner = (
             Aligner(
                 method=method,

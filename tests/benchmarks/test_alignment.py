@@ -1,0 +1,46 @@
+"""``skillkg bench alignment`` on a small LINE-BFS budget: report, Markdown, plot."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from benchmarks.bench_cli import bench_app
+
+pytestmark = pytest.mark.skillkg_data
+
+
+def test_alignment_benchmark_writes_its_report(skillkg_root, tmp_path, one_thread):
+    out = tmp_path / "alignment.json"
+    args = ["alignment", "--seeds", "1", "--depths", "1", "--samples", "20000", "--dim", "16"]
+    result = CliRunner().invoke(bench_app, [*args, "--data", str(skillkg_root), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    report = json.loads(out.read_text())
+    assert out.with_suffix(".md").read_text().startswith("# Entity alignment")
+    assert out.with_suffix(".png").stat().st_size > 10_000
+    for section in ("synthetic", "gold"):
+        for method in ("string", "line-bfs", "combined"):
+            entry = report[section]["methods"][method]
+            for key in ("hits_at_1", "hits_at_10", "mrr", "precision", "recall", "f1"):
+                assert 0.0 <= entry[key]["mean"] <= 1.0
+            assert len(entry["curve_seed0"]["f1"]) == 101
+    assert report["gold"]["methods"]["combined"]["weight"][0] in (
+        0.1,
+        0.2,
+        0.3,
+        0.4,
+        0.5,
+        0.6,
+        0.7,
+        0.8,
+        0.9,
+    )
+    assert report["goals"]["gold_f1"]["goal"] == 0.8
+    assert "--out" in report["command"]
+
+
+def test_bad_depths_exit_2():
+    result = CliRunner().invoke(bench_app, ["alignment", "--depths", "one"])
+    assert result.exit_code == 2
