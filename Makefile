@@ -35,17 +35,23 @@ venv:
 leaderboard: venv
 	$(BIN)/skillkg leaderboard
 
-# The tests marked `neo4j` need the Neo4j test server: `make test` starts it when none is
-# running (and stops it again afterwards); .ci/run starts and stops it itself.
+# The tests marked `neo4j` / `sparql` need the Neo4j and SPARQL test servers: `make test`
+# starts each when none is running (and stops it again afterwards); .ci/run starts and stops
+# them itself. WordNet comes from Debian's wordnet-base (.ci/run installs it).
 test: venv
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	@started=0; \
+	@[ -f /usr/share/wordnet/data.noun ] || { echo "WordNet missing: apt-get install wordnet-base"; exit 1; }
+	@started=0; sparql=0; \
 	if ! $(BIN)/python -m kg.neo4j_server status >/dev/null 2>&1; then \
 		$(BIN)/python -m kg.neo4j_server start >/dev/null && started=1 || exit 1; \
 	fi; \
+	if ! $(BIN)/python -m kg.sparql_server status >/dev/null 2>&1; then \
+		$(BIN)/python -m kg.sparql_server start >/dev/null && sparql=1 || exit 1; \
+	fi; \
 	$(BIN)/pytest $(PYTEST_ARGS); code=$$?; \
 	if [ $$started = 1 ]; then $(BIN)/python -m kg.neo4j_server stop >/dev/null; fi; \
+	if [ $$sparql = 1 ]; then $(BIN)/python -m kg.sparql_server stop >/dev/null; fi; \
 	exit $$code
 
 lint: venv

@@ -43,7 +43,7 @@ from kg.update.write import UpdateResult, update
 DEFAULT_METHOD = "combined"
 DEFAULT_WEIGHT = 0.5
 DEFAULT_THRESHOLD = 0.6
-DEFAULT_LINE_BFS = LineBFSConfig(depth=1)
+DEFAULT_LINE_BFS = LineBFSConfig(dim=256, depth=1, samples=2_000_000)
 
 
 @dataclass(frozen=True)
