@@ -131,6 +131,7 @@ def _aggregate(per_seed: list[dict[str, Any]]) -> dict[str, Any]:
         rows = [run[method] for run in per_seed]
         entry = {k: _summary([r[k] for r in rows]) for k in (*RANK_KEYS, *DECISION_KEYS)}
         entry["oracle_f1"] = _summary([r["oracle_f1"] for r in rows])
+        entry["valid_f1"] = _summary([r["valid_f1"] for r in rows])
         for extra in ("depth", "weight"):
             if extra in rows[0]:
                 entry[extra] = [r[extra] for r in rows]
@@ -207,7 +208,9 @@ def run(
         m: _summary([a[m]["hits_at_1"] - a["string"]["hits_at_1"] for a in syn_runs])
         for m in ("line-bfs", "combined")
     }
-    best_gold = max(METHODS, key=lambda m: gold_methods[m]["f1"]["mean"])
+    # the method of the gold goal (and of fusion's defaults) is chosen by its dev F1
+    best_gold = max(METHODS, key=lambda m: gold_methods[m]["valid_f1"]["mean"])
+    chosen = gold_methods[best_gold]
     return {
         "benchmark": "alignment",
         "seeds": list(range(seeds)),
@@ -244,9 +247,17 @@ def run(
             "gold_f1": {
                 "goal": GOAL_GOLD_F1,
                 "best_method": best_gold,
+                "selected_by": "mean dev F1",
                 "f1": gold_methods[best_gold]["f1"],
                 "met": gold_methods[best_gold]["f1"]["mean"] >= GOAL_GOLD_F1,
             },
+        },
+        "fusion_defaults": {
+            "method": best_gold,
+            "threshold": round(chosen["threshold"]["mean"], 2),
+            "weight": statistics.mode(chosen["weight"]) if "weight" in chosen else None,
+            "depth": statistics.mode(chosen["depth"]) if "depth" in chosen else None,
+            "selected_on": "gold dev rows (method by dev F1, then its selections)",
         },
     }
 

@@ -33,6 +33,15 @@ def _table(section: dict[str, Any], held_out: str) -> list[str]:
     return lines
 
 
+def _defaults(chosen: dict[str, Any]) -> str:
+    parts = [f"method {chosen['method']}", f"threshold {chosen['threshold']:.2f}"]
+    if chosen.get("weight") is not None:
+        parts.append(f"string weight {chosen['weight']:g}")
+    if chosen.get("depth") is not None:
+        parts.append(f"LINE-BFS depth {chosen['depth']}")
+    return ", ".join(parts)
+
+
 def markdown(report: dict[str, Any]) -> str:
     """The report as Markdown: one table per benchmark, then the goals."""
     syn, gold, goals = report["synthetic"], report["gold"], report["goals"]
@@ -69,8 +78,11 @@ def markdown(report: dict[str, Any]) -> str:
         f"- Synthetic Hits@1 above string similarity by >= {margin['goal']:.2f}: LINE-BFS "
         f"{_pm(margin['line-bfs'])} ({'met' if margin['met_line_bfs'] else 'NOT met'}), "
         f"combined {_pm(margin['combined'])} ({'met' if margin['met_combined'] else 'NOT met'}).",
-        f"- Gold F1 >= {f1['goal']:.2f} (at the dev-selected threshold): best "
-        f"{f1['best_method']} {_pm(f1['f1'])} ({'met' if f1['met'] else 'NOT met'}).",
+        f"- Gold F1 >= {f1['goal']:.2f} (at the dev-selected threshold; method chosen by dev "
+        f"F1): {f1['best_method']} {_pm(f1['f1'])} ({'met' if f1['met'] else 'NOT met'}).",
+        "",
+        f"Fusion's defaults (`kg.update.fusion`), from the gold dev rows: "
+        f"{_defaults(report['fusion_defaults'])}.",
     ]
     return "\n".join(lines) + "\n"
 
