@@ -37,13 +37,13 @@ from kg.update.external import (
 )
 from kg.update.write import UpdateResult, update
 
-#: Defaults of the alignment step, selected on the gold set's dev split by
-#: ``skillkg bench alignment`` (see results/alignment/README.md): combined similarity with
-#: string weight 0.5, LINE-BFS depth 1, threshold 0.6.
+#: Defaults of the alignment step, chosen on the gold set's dev rows by
+#: ``skillkg bench alignment`` (``fusion_defaults`` in results/alignment/alignment.json: the
+#: method of the best dev F1, its string weight and LINE-BFS depth, its mean threshold).
 DEFAULT_METHOD = "combined"
-DEFAULT_WEIGHT = 0.5
-DEFAULT_THRESHOLD = 0.6
-DEFAULT_LINE_BFS = LineBFSConfig(dim=256, depth=1, samples=2_000_000)
+DEFAULT_WEIGHT = 0.2
+DEFAULT_THRESHOLD = 0.5
+DEFAULT_LINE_BFS = LineBFSConfig(dim=256, depth=2, samples=2_000_000)
 
 
 @dataclass(frozen=True)
