@@ -141,8 +141,12 @@ def resource_name(name: str) -> str:
     return base[:1].upper() + base[1:]
 
 
+#: Characters SPARQL does not allow inside ``<...>`` (percent-encoded, as DBpedia's IRIs do).
+_IRI_ILLEGAL = {c: f"%{ord(c):02X}" for c in '<>"{}|\\^`'}
+
+
 def _iri(term: str) -> str:
-    return "<" + term.replace(">", "%3E").replace(" ", "_") + ">"
+    return "<" + "".join(_IRI_ILLEGAL.get(c, c) for c in term.replace(" ", "_")) + ">"
 
 
 @dataclass

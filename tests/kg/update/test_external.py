@@ -93,3 +93,9 @@ def test_the_server_answers_like_the_local_store(sparql_endpoint, local):
     for name in names:
         assert over_http[name].resource == in_process[name].resource
         assert over_http[name].facts == in_process[name].facts
+
+
+def test_names_with_iri_illegal_characters_are_encoded(local):
+    found = retrieve(local, ['odd"name{x}.o', "salt.o"])
+    assert found['odd"name{x}.o'].resource is None
+    assert found["salt.o"].resource == DBR + "Salt"
