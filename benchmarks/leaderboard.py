@@ -1,7 +1,7 @@
 """The leaderboard: every benchmark of the project in one run, written to ``results/``.
 
-Stages run in order; a stage whose part is not built yet, or whose optional input (the SkillKG
-data) is missing, is reported as skipped with the reason, never as a failure.
+Stages run in order; a stage whose optional input (the SkillKG data) is missing is reported as
+skipped with the reason, never as a failure.
 
 Stages: knowledge-base statistics (make-drink, and SkillKG when its data is found), the
 make-drink catalogue report (templates, priors, tests, oracle bound), the knowledge-base
@@ -37,7 +37,7 @@ class StageResult:
 
     Attributes:
         name: Stage name.
-        status: ``done``, ``skipped`` or ``not built``.
+        status: ``done`` or ``skipped``.
         summary: One line for the terminal table.
         markdown: The stage's section of ``LEADERBOARD.md``.
         data: JSON-serialisable figures.

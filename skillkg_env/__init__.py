@@ -21,27 +21,33 @@ Example:
     >>> terminated
     True
 
-Keyword arguments are documented in :mod:`skillkg_env.options`, the classes' docstrings hold
-the Gymnasium sections (Description, Action/Observation Space, Rewards, ...).
+The four template-selection ids are one class,
+:class:`~skillkg_env.envs.template_env.TemplateSelectionEnv`, registered with the task type it
+samples in ``kwargs``. Keyword arguments are documented in :mod:`skillkg_env.options`, the
+classes' docstrings hold the Gymnasium sections (Description, Action/Observation Space, ...).
 """
 
 from gymnasium.envs.registration import register
 
 register(
     id="SkillKG/Pour-v0",
-    entry_point="skillkg_env.envs.template_tasks:PourEnv",
+    entry_point="skillkg_env.envs.template_env:TemplateSelectionEnv",
+    kwargs={"task_type": "Pour_Drink", "env_id": "SkillKG/Pour-v0"},
 )
 register(
     id="SkillKG/Stir-v0",
-    entry_point="skillkg_env.envs.template_tasks:StirEnv",
+    entry_point="skillkg_env.envs.template_env:TemplateSelectionEnv",
+    kwargs={"task_type": "Stir_Drink", "env_id": "SkillKG/Stir-v0"},
 )
 register(
     id="SkillKG/MakeDrink-v0",
-    entry_point="skillkg_env.envs.template_tasks:MakeDrinkEnv",
+    entry_point="skillkg_env.envs.template_env:TemplateSelectionEnv",
+    kwargs={"task_type": "Make_Drink", "env_id": "SkillKG/MakeDrink-v0"},
 )
 register(
     id="SkillKG/AllTasks-v0",
-    entry_point="skillkg_env.envs.template_tasks:AllTasksEnv",
+    entry_point="skillkg_env.envs.template_env:TemplateSelectionEnv",
+    kwargs={"task_type": None, "env_id": "SkillKG/AllTasks-v0"},
 )
 register(
     id="SkillKG/MakeDrinkPrimitives-v0",

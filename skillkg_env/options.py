@@ -9,7 +9,7 @@ argument           default      allowed
 ================== ============ ========================================================
 ``split``          env-specific ``"train"`` (priors), ``"test"`` (tests), ``"all"``
 ``obs_mode``       ``"dict"``   ``"dict"`` (padded arrays), ``"graph"`` (``spaces.Graph``)
-``execution``      symbolic     ``"symbolic"``, ``"physics"`` (once a backend is registered)
+``execution``      symbolic     ``"symbolic"``, ``"physics"`` (the MuJoCo simulation)
 ``kb``             ``None``     a :class:`~kg.store.base.KnowledgeBase` (built when ``None``)
 ``catalogue``      ``None``     a make-drink TOML path or a ``Catalogue`` (packaged: ``None``)
 ``log_instances``  ``False``    ``bool``: log each episode in the KB's instance layer
@@ -33,7 +33,7 @@ from urllib.parse import parse_qs, urlsplit, urlunsplit
 from kg.makedrink import Catalogue, build_make_drink_kb, load_catalogue
 from kg.makedrink.model import Template
 from kg.store.base import KnowledgeBase
-from skillkg_env.execution import EXECUTIONS
+from skillkg_env.execution.registry import EXECUTIONS
 from skillkg_env.rewards import check_weights
 
 SPLITS: tuple[str, ...] = ("train", "test", "all")

@@ -3,7 +3,9 @@
 One episode is one task (paper, section 6.2): the agent sees the task's knowledge-graph
 neighbourhood, picks one of the prior templates, the environment transfers the prior's action
 sequence to the task's objects (:func:`kg.transfer.transfer`), executes it and ends the episode.
-The classes differ only in the task type they sample (``TASK_TYPE``).
+One class, registered four times (:mod:`skillkg_env`): the variants differ only in the task
+type they sample, given by the registration's ``kwargs`` as Gymnasium does for its own
+variants.
 """
 
 from __future__ import annotations
@@ -32,6 +34,9 @@ from skillkg_env.options import (
 )
 from skillkg_env.rewards import TEMPLATE_WEIGHTS, template_terms, total
 
+#: The id of the variant over every task type (the class's default).
+ALL_TASKS_ID = "SkillKG/AllTasks-v0"
+
 
 class TemplateSelectionEnv(gym.Env):
     """Choose a prior template for a make-drink task; the transferred sequence is executed.
@@ -42,6 +47,18 @@ class TemplateSelectionEnv(gym.Env):
     sequences and the test tasks' nodes only (never their sequences). It picks one prior; the
     prior's sequence is transferred to the task's objects and executed from the task's initial
     state. Object labels and positions are given (four fixed areas, no perception).
+
+    Four registered variants, by the task type they sample (with the packaged catalogue):
+
+    ========================== ============== ===================================================
+    id                         ``task_type``  tasks (``split="test"`` / ``"train"`` / ``"all"``)
+    ========================== ============== ===================================================
+    ``SkillKG/Pour-v0``        ``Pour_Drink`` 9 / 3 / 12: put a beverage into the cup
+    ``SkillKG/Stir-v0``        ``Stir_Drink`` 9 / 3 / 12: mix the drink already in the cup (the
+                                              beverage poured, hot water added for a dry one)
+    ``SkillKG/MakeDrink-v0``   ``Make_Drink`` 9 / 3 / 12: beverage into the cup, hot water, mix
+    ``SkillKG/AllTasks-v0``    ``None``       27 / 9 / 36: the paper's skill-transfer benchmark
+    ========================== ============== ===================================================
 
     ## Action Space
     ``Discrete(n_priors)`` (9 with the packaged catalogue): the index of a prior template in
@@ -69,10 +86,13 @@ class TemplateSelectionEnv(gym.Env):
     ## Success Conditions
     Execution succeeds when every transferred step's preconditions hold in turn and the task
     type's goal holds at the end (symbolic execution: the knowledge's pre- and postconditions;
-    physics execution: the MuJoCo state). ``info["is_success"]``.
+    physics execution: the MuJoCo state). ``info["is_success"]``. The goals: Pour_Drink, the
+    cup contains the beverage and the hand is empty; Stir_Drink, the cup's content is mixed and
+    the hand is empty; Make_Drink, the cup contains the beverage and water, its content is mixed
+    and the hand is empty.
 
     ## Randomizations
-    The task, drawn uniformly from the split's tasks of the env's task type with
+    The task, drawn uniformly from the split's tasks of the variant's task type with
     ``np_random`` (or fixed with ``reset(options={"task": "Pour_Coffee_e"})``). Symbolic
     execution is deterministic. Physics execution draws a trial seed from ``np_random`` at
     each step: object poses within their areas, small mass and friction changes, noise on the
@@ -83,6 +103,8 @@ class TemplateSelectionEnv(gym.Env):
     Terminated after the one step (``terminated=True``); never truncated.
 
     ## Arguments
+    Set by the registration: ``task_type`` (the task type sampled, ``None``: all) and
+    ``env_id`` (the id named in errors). Given to ``gymnasium.make``:
     ``split`` (``"test"`` default: the test templates; ``"train"``: the priors, for which the
     right answer includes the task's own template, which is among the candidates; ``"all"``),
     ``obs_mode``, ``execution`` (``"symbolic"`` default, or ``"physics"``: MuJoCo), ``kb``,
@@ -91,23 +113,29 @@ class TemplateSelectionEnv(gym.Env):
     :mod:`skillkg_env.options`.
 
     ## Version History
-    * v0: initial version (symbolic and physics execution).
+    * v0: initial version (symbolic and physics execution; the four variants one class
+      registered with ``kwargs``).
     """
 
-    ENV_ID: ClassVar[str] = "SkillKG/AllTasks-v0"
-    TASK_TYPE: ClassVar[str | None] = None
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 2}
 
-    def __init__(self, **kwargs: Any) -> None:
-        self.options = options = parse_options(self.ENV_ID, kwargs, TEMPLATE_WEIGHTS)
+    def __init__(
+        self, task_type: str | None = None, env_id: str = ALL_TASKS_ID, **kwargs: Any
+    ) -> None:
+        if not isinstance(env_id, str):
+            raise OptionError(f"env_id must be the environment's id (a str), got {env_id!r}")
+        if task_type is not None and not isinstance(task_type, str):
+            raise OptionError(f"{env_id}: task_type must be a task type name or None")
+        self.env_id, self.task_type = env_id, task_type
+        self.options = options = parse_options(env_id, kwargs, TEMPLATE_WEIGHTS)
         self.render_mode = options.render_mode
         self.catalogue = resolve_catalogue(options.catalogue)
-        self.tasks = task_pool(self.catalogue, options.split, self.TASK_TYPE, self.ENV_ID)
+        self.tasks = task_pool(self.catalogue, options.split, task_type, env_id)
         self.candidates: tuple[Template, ...] = tuple(self.catalogue.priors())
         if not self.candidates:
-            raise OptionError(f"{self.ENV_ID}: catalogue {self.catalogue.path} has no prior")
+            raise OptionError(f"{self.env_id}: catalogue {self.catalogue.path} has no prior")
         self._owns_kb = isinstance(options.kb, str)  # opened from an address: closed here
-        self.kb = resolve_kb(options.kb, self.catalogue, self.tasks, self.ENV_ID)
+        self.kb = resolve_kb(options.kb, self.catalogue, self.tasks, self.env_id)
         self.layout = SceneLayout.from_catalogue(self.catalogue)
         self.model = SymbolicModel(self.catalogue)
         self.observer = KGObserver(
@@ -177,7 +205,7 @@ class TemplateSelectionEnv(gym.Env):
             self._seed, self._episode = seed, 0
         else:
             self._episode += 1
-        task = choose_task(options, self.tasks, self.np_random, self.ENV_ID, self.options.split)
+        task = choose_task(options, self.tasks, self.np_random, self.env_id, self.options.split)
         self._task, self._done, self._outcome = task, False, None
         self._state = self.model.initial_state(task)
         self._trial_seed = int(self.np_random.integers(2**31))
@@ -198,9 +226,9 @@ class TemplateSelectionEnv(gym.Env):
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         """Transfer the chosen prior to the task, execute it and end the episode."""
         if self._task is None:
-            raise RuntimeError(f"{self.ENV_ID}: call reset() before step()")
+            raise RuntimeError(f"{self.env_id}: call reset() before step()")
         if self._done:
-            raise RuntimeError(f"{self.ENV_ID}: the episode is over (one step); call reset()")
+            raise RuntimeError(f"{self.env_id}: the episode is over (one step); call reset()")
         prior = self.candidates[self._action_index(action)]
         task = self._task
         seed = self._trial_seed
@@ -243,7 +271,7 @@ class TemplateSelectionEnv(gym.Env):
     def render(self) -> np.ndarray | None:
         """An RGB picture of the state (``render_mode="rgb_array"``), else ``None``."""
         if self.render_mode is None:
-            gym.logger.warn(f"{self.ENV_ID}: render() needs render_mode='rgb_array' at make()")
+            gym.logger.warn(f"{self.env_id}: render() needs render_mode='rgb_array' at make()")
             return None
         frame = self.executor.render()
         if frame is not None:
@@ -277,13 +305,13 @@ class TemplateSelectionEnv(gym.Env):
         n = len(self.candidates)
         if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
             raise ValueError(
-                f"{self.ENV_ID}: the action must be an integer in 0..{n - 1} (a prior's index), "
+                f"{self.env_id}: the action must be an integer in 0..{n - 1} (a prior's index), "
                 f"got {action!r}"
             )
         if not 0 <= action < n:
             choices = ", ".join(f"{i}={c.key}" for i, c in enumerate(self.candidates))
             raise ValueError(
-                f"{self.ENV_ID}: action {int(action)} is out of range for Discrete({n}); "
+                f"{self.env_id}: action {int(action)} is out of range for Discrete({n}); "
                 f"use 0..{n - 1}: {choices}"
             )
         return int(action)

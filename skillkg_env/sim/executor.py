@@ -1,9 +1,10 @@
 """The physics execution backend: :class:`PhysicsExecutor` runs action sequences in MuJoCo.
 
-Registered as ``execution="physics"`` (looked up lazily at
-``skillkg_env.sim.executor:PhysicsExecutor``). :meth:`PhysicsExecutor.execute` builds the
-task's world (:func:`~skillkg_env.sim.world.build_world`, randomised by the seed), runs the
-steps' primitives in order (:func:`~skillkg_env.sim.primitives.run_step`) until one fails, and
+Registered as ``execution="physics"``: :func:`skillkg_env.execution.registry.physics_executor`
+imports this module when an environment first asks for physics.
+:meth:`PhysicsExecutor.execute` builds the task's world
+(:func:`~skillkg_env.sim.world.build_world`, randomised by the seed), runs the steps'
+primitives in order (:func:`~skillkg_env.sim.primitives.run_step`) until one fails, and
 checks the task's goal on the final state (:func:`~skillkg_env.sim.goals.check_goal`).
 
 Failure reasons are ``"<kind>: <detail>"``: a primitive's kind (``ik_unreachable``,
@@ -26,7 +27,7 @@ import mujoco
 import numpy as np
 
 from kg.store.base import ActionStep
-from skillkg_env.execution import ExecutionResult, ExecutorContext, StepOutcome
+from skillkg_env.execution.base import ExecutionResult, ExecutorContext, StepOutcome
 from skillkg_env.sim import goals
 from skillkg_env.sim.primitives import PrimitiveOutcome, run_step
 from skillkg_env.sim.primitives_motion import Robot
@@ -218,8 +219,3 @@ class PhysicsExecutor:
             "qpos": world.data.qpos.copy(),
             "measures": self.last_goal.measures if self.last_goal else {},
         }
-
-
-def make_physics_executor(context: ExecutorContext) -> PhysicsExecutor:
-    """The factory the environments call (``execution="physics"``)."""
-    return PhysicsExecutor(context)

@@ -98,7 +98,10 @@ def test_sync_vector_env_graph_mode() -> None:
     envs = SyncVectorEnv([lambda: gym.make("SkillKG/AllTasks-v0", obs_mode="graph")] * 2)
     obs, _ = envs.reset(seed=0)
     assert len(obs) == 2 and obs[0].nodes.ndim == 2
-    envs.step(envs.action_space.sample())
+    envs.action_space.seed(0)
+    _, rewards, terminated, truncated, infos = envs.step(envs.action_space.sample())
+    assert terminated.tolist() == [True, True] and not truncated.any()  # one step per episode
+    assert rewards.tolist() == infos["execution_success"].astype(float).tolist()
     envs.close()
 
 
@@ -168,6 +171,14 @@ def test_sb3_multi_input_policy_runs(env_id: str) -> None:
     torch.set_num_threads(1)
     model = PPO("MultiInputPolicy", gym.make(env_id), n_steps=16, batch_size=16, n_epochs=1, seed=0)
     model.learn(total_timesteps=32)
-    obs, _ = model.get_env().envs[0].reset(seed=0)
-    action, _ = model.predict(obs, deterministic=True)
-    assert action in model.action_space
+    env = gym.make(env_id)
+    first, _ = env.reset(seed=0, options={"task": "Pour_Coffee_e"})
+    second, _ = env.reset(seed=0, options={"task": "Make_Tea_b"})
+    # The policy reads the observation: two tasks' observations get different values.
+    values = [
+        model.policy.predict_values(model.policy.obs_to_tensor(o)[0]).item()
+        for o in (first, second)
+    ]
+    assert values[0] != values[1]
+    action, _ = model.predict(first, deterministic=True)
+    assert np.array_equal(action, model.predict(first, deterministic=True)[0])

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from collections.abc import Iterator
 
 import gymnasium as gym
@@ -11,18 +14,21 @@ import pytest
 from kg.makedrink import build_make_drink_kb, ground_truth
 from kg.store.base import ActionStep
 from kg.transfer import transfer
-from skillkg_env import execution
 from skillkg_env.execution import (
-    PHYSICS_ENTRY_POINT,
     ExecutionResult,
+    ExecutionUnavailableError,
     Executor,
     ExecutorContext,
     StepOutcome,
     StepwiseExecutor,
     SymbolicExecutor,
+    available,
     make_executor,
+    physics_executor,
     register_executor,
+    resolve_factory,
 )
+from skillkg_env.options import OptionError
 
 
 @pytest.fixture()
@@ -38,7 +44,7 @@ def symbolic(catalogue, kb) -> SymbolicExecutor:
 @pytest.fixture()
 def restore_physics() -> Iterator[None]:
     yield
-    register_executor("physics", PHYSICS_ENTRY_POINT)
+    register_executor("physics")  # the package's own backend again
 
 
 def test_the_symbolic_executor_implements_both_protocols(symbolic) -> None:
@@ -93,14 +99,32 @@ def test_stepwise_execution_leaves_the_state_on_failure(symbolic, catalogue) -> 
     assert symbolic.state == start
 
 
-def test_a_missing_physics_backend_is_reported(restore_physics, catalogue, kb) -> None:
-    assert execution.available("physics")  # the MuJoCo backend ships with the package
-    register_executor("physics", "skillkg_env.no_such_sim:PhysicsExecutor")
-    assert not execution.available("physics")
-    with pytest.raises(execution.ExecutionUnavailableError, match="not available yet"):
+def test_a_backend_with_a_missing_dependency_is_reported(restore_physics, catalogue, kb) -> None:
+    assert available("physics")  # the MuJoCo backend ships with the package
+    assert resolve_factory("physics") is physics_executor
+    register_executor("physics", FakePhysics, requires=("mujoco", "no_such_simulator"))
+    assert not available("physics")
+    with pytest.raises(
+        ExecutionUnavailableError,
+        match=r"execution='physics' needs no_such_simulator, which is not installed here",
+    ):
         make_executor("physics", ExecutorContext(catalogue, kb))
-    with pytest.raises(ValueError, match="unknown execution 'real'"):
+    with pytest.raises(ValueError, match="unknown execution 'real'; environments accept"):
         make_executor("real", ExecutorContext(catalogue, kb))
+
+
+def test_the_registry_imports_no_simulation_until_physics_is_built() -> None:
+    code = (
+        "import sys; from skillkg_env.execution import available, make_executor;"
+        "assert available('physics');"
+        "assert not [m for m in sys.modules if m.startswith(('mujoco', 'skillkg_env.sim'))];"
+        "from kg.makedrink import load_catalogue;"
+        "from skillkg_env.execution import ExecutorContext;"
+        "executor = make_executor('physics', ExecutorContext(load_catalogue(), None));"
+        "assert type(executor).__name__ == 'PhysicsExecutor' and 'mujoco' in sys.modules"
+    )
+    env = {**os.environ, "PYTHONPATH": os.getcwd()}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=300)
 
 
 class FakePhysics:
@@ -128,22 +152,13 @@ def test_a_registered_physics_backend_plugs_in(restore_physics) -> None:
     assert info["sim_time_s"] == 2.5 and info["execution_success"] and reward == 1.0
     assert info["step_outcomes"][0]["sim_time_s"] == 0.5
     assert env.render().shape == (32, 32, 3)
-    with pytest.raises(Exception, match="cannot run one step at a time"):
+    with pytest.raises(OptionError, match="the 'physics' executor cannot run one step at a time"):
         gym.make("SkillKG/MakeDrinkPrimitives-v0", execution="physics")
-
-
-def test_a_path_entry_point_is_imported_lazily(restore_physics, catalogue, kb) -> None:
-    register_executor("physics", "tests.skillkg_env.envs.test_execution:FakePhysics")
-    executor = make_executor("physics", ExecutorContext(catalogue, kb))
-    assert type(executor).__name__ == "FakePhysics"
-    register_executor("physics", "skillkg_env.execution:NoSuchExecutor")
-    with pytest.raises(execution.ExecutionUnavailableError, match="defines no 'NoSuchExecutor'"):
-        make_executor("physics", ExecutorContext(catalogue, kb))
 
 
 def test_a_factory_must_return_an_executor(restore_physics, catalogue, kb) -> None:
     register_executor("physics", lambda context: object())
     with pytest.raises(TypeError, match="lacks execute"):
         make_executor("physics", ExecutorContext(catalogue, kb))
-    with pytest.raises(ValueError, match="unknown execution"):
+    with pytest.raises(ValueError, match="unknown execution 'quantum'"):
         register_executor("quantum", FakePhysics)

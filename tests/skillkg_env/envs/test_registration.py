@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import re
 import subprocess
 import sys
 
@@ -12,7 +11,7 @@ import gymnasium as gym
 import pytest
 
 from kg.makedrink import build_make_drink_kb
-from skillkg_env.execution import PHYSICS_ENTRY_POINT, available, register_executor
+from skillkg_env.execution import ExecutionUnavailableError, available, register_executor
 from skillkg_env.options import ARGUMENTS, OptionError
 from tests.skillkg_env.envs.conftest import ENV_IDS, PRIMITIVE_ID, TEMPLATE_IDS
 
@@ -34,14 +33,44 @@ def _class_of(env_id: str) -> type:
     return getattr(importlib.import_module(module), name)
 
 
+#: The task type each template-selection id samples (None: every task type).
+TASK_TYPES = {
+    "SkillKG/Pour-v0": "Pour_Drink",
+    "SkillKG/Stir-v0": "Stir_Drink",
+    "SkillKG/MakeDrink-v0": "Make_Drink",
+    "SkillKG/AllTasks-v0": None,
+}
+
+
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_registration_uses_string_entry_points(env_id: str) -> None:
     spec = gym.spec(env_id)
     assert isinstance(spec.entry_point, str)
-    pattern = r"skillkg_env\.envs\.(template_tasks|primitive_env):\w+Env"
-    assert re.fullmatch(pattern, spec.entry_point)
     assert spec.namespace == "SkillKG" and spec.version == 0
-    assert env_id == _class_of(env_id).ENV_ID
+    if env_id == PRIMITIVE_ID:
+        assert spec.entry_point == "skillkg_env.envs.primitive_env:MakeDrinkPrimitivesEnv"
+        assert env_id == _class_of(env_id).ENV_ID
+    else:
+        assert spec.entry_point == "skillkg_env.envs.template_env:TemplateSelectionEnv"
+        assert spec.kwargs == {"task_type": TASK_TYPES[env_id], "env_id": env_id}
+
+
+@pytest.mark.parametrize("env_id", TEMPLATE_IDS)
+def test_each_variant_samples_its_task_type(env_id: str, catalogue) -> None:
+    env = gym.make(env_id, split="all")
+    assert env.unwrapped.env_id == env_id
+    assert env.unwrapped.task_type == TASK_TYPES[env_id]
+    types = {catalogue.template(task).task_type for task in env.unwrapped.task_names}
+    expected = set(catalogue.task_types) if TASK_TYPES[env_id] is None else {TASK_TYPES[env_id]}
+    assert types == expected
+    assert len(env.unwrapped.task_names) == (36 if TASK_TYPES[env_id] is None else 12)
+    with pytest.raises(OptionError, match=rf"{env_id} got unknown keyword argument"):
+        gym.make(env_id, colour="red")
+
+
+def test_a_variant_of_an_unknown_task_type_is_refused() -> None:
+    with pytest.raises(OptionError, match="needs task type 'Boil_Water'"):
+        gym.make("SkillKG/AllTasks-v0", task_type="Boil_Water")
 
 
 def test_time_limits_belong_to_the_registration() -> None:
@@ -116,13 +145,13 @@ def test_kb_addresses_must_be_neo4j_uris() -> None:
 
 def test_a_missing_physics_backend_fails_at_make() -> None:
     assert available("physics")
-    register_executor("physics", "skillkg_env.no_such_sim:PhysicsExecutor")
+    register_executor("physics", lambda context: None, requires=("no_such_simulator",))
     try:
         for env_id in (TEMPLATE_IDS[0], PRIMITIVE_ID):
-            with pytest.raises(RuntimeError, match=r"not available yet.*PhysicsExecutor"):
+            with pytest.raises(ExecutionUnavailableError, match="needs no_such_simulator"):
                 gym.make(env_id, execution="physics")
     finally:
-        register_executor("physics", PHYSICS_ENTRY_POINT)
+        register_executor("physics")
 
 
 def test_a_kb_holding_test_sequences_is_refused(catalogue) -> None:
