@@ -75,8 +75,8 @@ def time_stepping(task: str = "Make_Coffee_a", steps: int = 3000) -> dict[str, f
 def time_ik_and_planning(seeds: Sequence[int] = (0, 1, 2)) -> dict[str, object]:
     """IK and planning queries of the primitives' grasp poses over seeded worlds."""
     from kg.makedrink import load_catalogue
-    from skillkg_env.sim.primitives_geometry import grasps
-    from skillkg_env.sim.primitives_motion import PrimitiveError, Robot
+    from skillkg_env.sim.motion import PrimitiveError, Robot
+    from skillkg_env.sim.primitives.geometry import grasps
     from skillkg_env.sim.world import build_world
 
     catalogue = load_catalogue()

@@ -1,15 +1,19 @@
-"""Simulation layer of SkillKG-Gym: scene composition, robot model and robot control.
+"""Simulation layer of SkillKG-Gym: the make-drink world in MuJoCo, the UR5 acting in it.
 
-Modules, kept apart in dm_control style:
+Sub-packages by concept, each depending only on the ones above it in this list:
 
-* :mod:`~skillkg_env.sim.robot`: UR5 + gripper constants, DH kinematics, :class:`RobotIndex`.
-* :mod:`~skillkg_env.sim.objects`: factory of containers, tools and packaging (MJCF).
-* :mod:`~skillkg_env.sim.particles`: particle sets for liquids and powders.
-* :mod:`~skillkg_env.sim.scene`: :func:`build_scene` and the four areas.
-* :mod:`~skillkg_env.sim.ik`: tcp inverse kinematics.
-* :mod:`~skillkg_env.sim.planning`: collision checking and RRTConnect planning.
-* :mod:`~skillkg_env.sim.trajectory`: time parameterisation of joint paths.
-* :mod:`~skillkg_env.sim.control`: trajectory tracking in physics.
+* :mod:`~skillkg_env.sim.robot`: the UR5 + gripper model and its algorithms (IK, collision
+  checking and planning, time parameterisation, tracking).
+* :mod:`~skillkg_env.sim.world`: a task's world (objects, particles, the scene, its welds,
+  randomisation, the build from the catalogue) and the queries on its state.
+* :mod:`~skillkg_env.sim.motion`: the robot in a world (paths, motions, the grasp).
+* :mod:`~skillkg_env.sim.primitives`: the action primitives and the step dispatcher.
+* :mod:`~skillkg_env.sim.goals`: the goal checks and the trace they read.
+
+Beside them: :mod:`~skillkg_env.sim.executor` (the physics execution backend),
+:mod:`~skillkg_env.sim.render` (pictures and videos), :mod:`~skillkg_env.sim.cli` (``skillkg
+sim``), and two shared leaves, :mod:`~skillkg_env.sim.frames` (rotations) and
+:mod:`~skillkg_env.sim.naming` (how scene elements are named).
 
 Offscreen rendering needs ``MUJOCO_GL`` set before mujoco is first imported; importing this
 package sets it to ``egl`` unless the caller chose another backend, and loads Triton (if
@@ -28,29 +32,28 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 with contextlib.suppress(ImportError):
     import triton  # noqa: F401
 
-from skillkg_env.sim.control import TrackResult, hold, track
-from skillkg_env.sim.ik import CartesianPath, IKResult, IKSolver, solve_ik, top_down_quat
-from skillkg_env.sim.particles import ParticleSpec
-from skillkg_env.sim.planning import (
+from skillkg_env.sim.robot.control import TrackResult, hold, track
+from skillkg_env.sim.robot.ik import CartesianPath, IKResult, IKSolver, solve_ik, top_down_quat
+from skillkg_env.sim.robot.model import RobotIndex
+from skillkg_env.sim.robot.planning import (
     CheckerConfig,
     CollisionChecker,
     JointPlanner,
     PlannerConfig,
     PlanResult,
 )
-from skillkg_env.sim.robot import RobotIndex
-from skillkg_env.sim.scene import (
+from skillkg_env.sim.robot.trajectory import Trajectory, time_parameterize
+from skillkg_env.sim.world.particles import ParticleSpec
+from skillkg_env.sim.world.scene import (
     AREAS,
     ObjectSpec,
     area_position,
     build_scene,
     compile_scene,
-    engage_grasp_weld,
     make_scene,
-    release_grasp_weld,
     reset_home,
 )
-from skillkg_env.sim.trajectory import Trajectory, time_parameterize
+from skillkg_env.sim.world.welds import engage_grasp_weld, release_grasp_weld
 
 __all__ = [
     "AREAS",

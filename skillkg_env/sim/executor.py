@@ -3,14 +3,15 @@
 Registered as ``execution="physics"``: :func:`skillkg_env.execution.registry.physics_executor`
 imports this module when an environment first asks for physics.
 :meth:`PhysicsExecutor.execute` builds the task's world
-(:func:`~skillkg_env.sim.world.build_world`, randomised by the seed), runs the steps'
-primitives in order (:func:`~skillkg_env.sim.primitives.run_step`) until one fails, and
-checks the task's goal on the final state (:func:`~skillkg_env.sim.goals.check_goal`).
+(:func:`~skillkg_env.sim.world.build.build_world`, randomised by the seed), runs the steps'
+primitives in order (:func:`~skillkg_env.sim.primitives.dispatch.run_step`) until one fails, and
+checks the task's goal on the final state (:func:`~skillkg_env.sim.goals.checks.check_goal`).
 
-Failure reasons are ``"<kind>: <detail>"``: a primitive's kind (``ik_unreachable``,
-``plan_failed``, ``grasp_failed``, ``not_holding``, ``dropped``, ``spilled``, ``collision``,
-``timeout``, ``unstable``), ``unknown_action``, ``invalid_step``, or ``goal_not_met`` with what
-the goal check found. A diverging simulation (non-finite state, a MuJoCo bad-qpos/qvel/qacc
+Failure reasons are ``"<kind>: <detail>"``: a primitive's kind
+(:data:`~skillkg_env.sim.motion.errors.REASONS`: ``ik_unreachable``, ``plan_failed``,
+``grasp_failed``, ``not_holding``, ``dropped``, ``spilled``, ``collision``, ``timeout``,
+``unstable``), ``unknown_action``, ``invalid_step``, or ``goal_not_met`` with what the goal
+check found. A diverging simulation (non-finite state, a MuJoCo bad-qpos/qvel/qacc
 warning) ends the execution as ``unstable``, never as an exception; so does a MuJoCo error.
 
 Determinism: the world, its randomisation and every motion depend on the seed only (the joint
@@ -29,24 +30,21 @@ import numpy as np
 from kg.store.base import ActionStep
 from skillkg_env.execution.base import ExecutionResult, ExecutorContext, StepOutcome
 from skillkg_env.sim import goals
-from skillkg_env.sim.primitives import PrimitiveOutcome, run_step
-from skillkg_env.sim.primitives_motion import Robot
+from skillkg_env.sim.motion.robot import Robot
+from skillkg_env.sim.primitives.dispatch import PrimitiveOutcome, run_step
 from skillkg_env.sim.render import VIDEO_FPS, FrameRenderer, VideoRecorder
-from skillkg_env.sim.world import Randomization, World, build_world
+from skillkg_env.sim.robot.control import divergence_count
+from skillkg_env.sim.world.build import World, build_world
+from skillkg_env.sim.world.randomization import Randomization
 
 MAX_SIM_TIME = 240.0  # s, simulated time budget of one execution
-_DIVERGENCE = (
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQACC,
-)
 
 WorldHook = Callable[[World], None]
 
 
 def _diverged(world: World) -> bool:
     data = world.data
-    if any(data.warning[w].number for w in _DIVERGENCE):
+    if divergence_count(data):
         return True
     return not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel)))
 
@@ -57,7 +55,7 @@ class PhysicsExecutor:
     Args:
         context: The environment's catalogue and knowledge base (and render mode).
         randomization: Per-trial randomisation ranges (default
-            :class:`~skillkg_env.sim.world.Randomization`).
+            :class:`~skillkg_env.sim.world.randomization.Randomization`).
         record_video: Film every execution (:attr:`video`).
         fps: Frames per second of simulated time of the film.
         on_world: Called with each new world before anything runs (tests use it to disturb

@@ -14,7 +14,7 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from skillkg_env.sim.scene import FRONT_CAMERA
+from skillkg_env.sim.world.scene import FRONT_CAMERA
 
 WIDTH = 640  # px, the scene's offscreen buffer width
 HEIGHT = 480  # px

@@ -6,7 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from skillkg_env.sim import robot, scene
+from skillkg_env.sim.robot import model as robot
+from skillkg_env.sim.world import scene
 from tests.skillkg_env.sim.helpers import step_seconds, unnamed_elements, warnings
 
 ASSET_FILES = ("ur5.xml", "gripper_2f85.xml", "platform.xml", "scene.xml")

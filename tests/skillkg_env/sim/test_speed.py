@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from skillkg_env.sim import IKSolver, make_scene, time_parameterize, top_down_quat, track
-from skillkg_env.sim.robot import HOME_QPOS, RobotIndex
+from skillkg_env.sim.robot.model import HOME_QPOS, RobotIndex
 from tests.skillkg_env.sim.helpers import MAKE_DRINK
 
 pytestmark = pytest.mark.slow

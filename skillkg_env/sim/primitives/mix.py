@@ -1,0 +1,139 @@
+"""Mixing in physics: stir with the spoon, dip the tea bag, swirl the cup.
+
+* **Stir**: the held spoon comes over the cup pitched :data:`STIR_PITCH` (bowl down, handle up
+  over the rim), goes straight down until its bowl is :data:`STIR_DEPTH` below the rim, circles
+  :data:`STIR_TURNS` times (radius :data:`STIR_RADIUS`, :data:`STIR_RATE` rev/s) and comes out.
+* **Dip**: the held tea bag (by its tag) comes over the cup, goes down until the fingers are
+  just above the rim, moves up and down :data:`DIP_STROKES` times (:data:`DIP_AMPLITUDE`) and
+  comes up until the pouch clears the rim.
+* **Swirl**: the held cup is lowered to :data:`SWIRL_HEIGHT` above its area and moved in
+  :data:`SWIRL_TURNS` horizontal circles (radius :data:`SWIRL_RADIUS`), upright.
+
+Whether the drink got mixed is read afterwards from what happened (the goal trace, see
+:mod:`skillkg_env.sim.goals.trace`), not from these motions having run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from skillkg_env.sim.frames import yaw_of, yaw_rotation
+from skillkg_env.sim.motion.robot import Allowed, Robot
+from skillkg_env.sim.primitives.candidates import first_feasible
+from skillkg_env.sim.primitives.geometry import SPOON_HEADINGS, held_offset, spoon_rotation, tcp_for
+from skillkg_env.sim.robot.model import PAD_HALF_HEIGHT
+from skillkg_env.sim.world.scene import TABLE_TOP_Z, area_position
+
+STIR_PITCH = math.radians(70)  # rad, spoon handle above horizontal while stirring
+STIR_DEPTH = 0.06  # m, bowl bottom (its centre) below the cup's rim
+STIR_RADIUS = 0.01  # m, radius of the bowl's circle
+STIR_TURNS = 3  # revolutions
+STIR_RATE = 2.0  # rev/s
+STIR_ABOVE = 0.03  # m, bowl bottom above the rim before going in and after coming out
+CIRCLE_POINTS = 16  # poses per revolution
+MIN_JOINT_SPEED = 0.05  # rad/s, floor of the per-joint limits of timed circles
+DIP_STROKES = 3  # up-and-down strokes
+DIP_AMPLITUDE = 0.03  # m
+DIP_RIM_CLEARANCE = 0.005  # m, fingers' lowest point above the rim at the bottom of a stroke
+DIP_VELOCITY = np.full(6, 0.8)  # rad/s
+SWIRL_HEIGHT = 0.03  # m, cup bottom above the table while swirling
+SWIRL_RADIUS = 0.015  # m
+SWIRL_TURNS = 3  # revolutions
+SWIRL_RATE = 1.2  # rev/s
+
+
+def stir(robot: Robot, spoon: str, cup: str) -> None:
+    """Stir ``cup``'s content with the held ``spoon`` (see the module docstring)."""
+    robot.expect_holding(spoon)
+    world = robot.world
+    offset = held_offset(world, spoon)
+    mouth = world.perceived_site(cup, "mouth")
+    radial = math.atan2(mouth[1], mouth[0])
+    above = mouth + np.array([0.0, 0.0, STIR_ABOVE])
+    bottom = mouth + np.array([0.0, 0.0, -STIR_DEPTH])
+    circle = [
+        bottom + STIR_RADIUS * np.array([math.cos(a), math.sin(a), 0.0])
+        for a in np.linspace(0, 2 * math.pi * STIR_TURNS, CIRCLE_POINTS * STIR_TURNS + 1)
+    ]
+
+    def plan(option: tuple[bool, float]) -> tuple[np.ndarray, ...]:
+        fallback, delta = option
+        rot = spoon_rotation(radial + math.radians(delta), STIR_PITCH)
+        carry = robot.paths.carry_path(
+            *tcp_for(above, rot, offset), f"bringing {spoon} over {cup}", fallback=fallback
+        )
+        down = robot.paths.pose_path([tcp_for(bottom, rot, offset)], "lowering", carry[-1])
+        stirring = robot.paths.pose_path(
+            [tcp_for(p, rot, offset) for p in circle], f"stirring {cup}", down[-1]
+        )
+        up = robot.paths.pose_path([tcp_for(above, rot, offset)], "lifting", stirring[-1])
+        return carry, down, stirring, up
+
+    options = [(f, d) for f in (False, True) for d in SPOON_HEADINGS]
+    carry, down, stirring, up = first_feasible(options, plan)
+    inside = Allowed(held_touch=(cup,))
+    robot.follow(carry, f"bringing {spoon} over {cup}", glide=True)
+    robot.follow(down, f"lowering {spoon} into {cup}", allowed=inside, glide=True)
+    speed = _joint_speed(stirring, STIR_TURNS / STIR_RATE)
+    robot.follow(stirring, f"stirring {cup}", allowed=inside, velocity=speed, glide=True)
+    robot.follow(up, f"lifting {spoon} out of {cup}", allowed=inside, glide=True)
+
+
+def _joint_speed(path: np.ndarray, duration: float) -> np.ndarray:
+    """Per-joint speed limits that make a glided path last about ``duration`` s."""
+    travel = np.sum(np.abs(np.diff(path, axis=0)), axis=0)
+    return np.maximum(travel / max(duration, 1e-3), MIN_JOINT_SPEED)
+
+
+def dip(robot: Robot, bag: str, cup: str) -> None:
+    """Dip the held tea ``bag`` up and down in ``cup`` (see the module docstring)."""
+    robot.expect_holding(bag)
+    world = robot.world
+    mouth = world.perceived_site(cup, "mouth")
+    tcp_pos, _ = robot.tcp()
+    quat = robot.tcp_quat()
+    pouch = world.site(f"{bag}/pouch")
+    pouch_below = tcp_pos[2] - pouch[2]  # m, the pouch hangs this far below the tcp
+    offset_xy = tcp_pos[:2] - pouch[:2]
+    bottom = mouth[2] + DIP_RIM_CLEARANCE + PAD_HALF_HEIGHT
+    top = mouth[2] + pouch_below + 0.02  # the pouch clears the rim
+    centre = np.array([*(mouth[:2] + offset_xy), 0.0])
+    strokes = []
+    for _ in range(DIP_STROKES):
+        strokes += [
+            centre + np.array([0, 0, bottom]),
+            centre + np.array([0, 0, bottom + DIP_AMPLITUDE]),
+        ]
+    strokes += [centre + np.array([0, 0, top])]
+    carry = robot.paths.carry_path(
+        centre + np.array([0.0, 0.0, top]), quat, f"bringing {bag} over {cup}"
+    )
+    dipping = robot.paths.pose_path([(p, quat) for p in strokes], f"dipping {bag}", carry[-1])
+    robot.follow(carry, f"bringing {bag} over {cup}", glide=True)
+    inside = Allowed(held_touch=(cup,))
+    robot.follow(dipping, f"dipping {bag} in {cup}", allowed=inside, velocity=DIP_VELOCITY)
+
+
+def swirl(robot: Robot, cup: str, area: str) -> None:
+    """Swirl the held ``cup`` in small circles above ``area`` (see the module docstring)."""
+    robot.expect_holding(cup)
+    world = robot.world
+    offset = held_offset(world, cup)
+    pos, rotation = world.pose(cup)
+    level = yaw_rotation(yaw_of(rotation))
+    centre = area_position(area)
+    centre[:2] = pos[:2] if np.linalg.norm(pos[:2] - centre[:2]) < 0.1 else centre[:2]
+    centre[2] = TABLE_TOP_Z + SWIRL_HEIGHT
+    circle = [
+        centre + SWIRL_RADIUS * np.array([math.cos(a) - 1.0, math.sin(a), 0.0])
+        for a in np.linspace(0, 2 * math.pi * SWIRL_TURNS, CIRCLE_POINTS * SWIRL_TURNS + 1)
+    ]
+    carry = robot.paths.carry_path(*tcp_for(centre, level, offset), f"bringing {cup} down")
+    swirling = robot.paths.pose_path(
+        [tcp_for(p, level, offset) for p in circle], "swirling", carry[-1]
+    )
+    robot.follow(carry, f"bringing {cup} over {area}", glide=True)
+    speed = _joint_speed(swirling, SWIRL_TURNS / SWIRL_RATE)
+    robot.follow(swirling, f"swirling {cup}", velocity=speed, glide=True)
