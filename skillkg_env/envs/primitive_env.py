@@ -12,7 +12,7 @@ from kg.makedrink.model import Template
 from kg.makedrink.rules import ground_truth
 from skillkg_env.envs.common import choose_task
 from skillkg_env.envs.primitives import PrimitiveGrid
-from skillkg_env.envs.render import SymbolicRenderer
+from skillkg_env.envs.render import EpisodeFrames
 from skillkg_env.execution import (
     ExecutorContext,
     StepwiseExecutor,
@@ -128,7 +128,7 @@ class MakeDrinkPrimitivesEnv(gym.Env):
                 "time (it lacks begin(task, seed) and step(step))"
             )
         self.executor = executor
-        self.renderer: SymbolicRenderer | None = None
+        self.frames = EpisodeFrames(self.ENV_ID, self.catalogue, self.layout, self.executor)
         self.action_space = spaces.MultiDiscrete(self.grid.nvec)
         state_spaces = self.grid.state_spaces()
         kg_spaces = (
@@ -214,17 +214,11 @@ class MakeDrinkPrimitivesEnv(gym.Env):
 
     def render(self) -> np.ndarray | None:
         """An RGB picture of the state (``render_mode="rgb_array"``), else ``None``."""
-        if self.render_mode is None:
-            gym.logger.warn(f"{self.ENV_ID}: render() needs render_mode='rgb_array' at make()")
-            return None
-        frame = self.executor.render()
-        if frame is not None:
-            return frame
-        if self.renderer is None:
-            self.renderer = SymbolicRenderer(self.catalogue, self.layout)
         task = self._task or self.tasks[0]
         state = self._state or self.model.initial_state(task)
-        return self.renderer.draw(task, state, True if self._done and self._task else None)
+        return self.frames.frame(
+            self.render_mode, task, state, True if self._done and self._task else None
+        )
 
     def close(self) -> None:
         """Release the executor (and the knowledge base, if opened from an address)."""

@@ -11,10 +11,12 @@ episode's end a green (success) or red (failure) frame surrounds the picture.
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 
 from kg.makedrink.model import Catalogue, Template
 from kg.makedrink.predicates import State
+from skillkg_env.execution import Executor
 from skillkg_env.observation import SceneLayout
 
 #: Frame size, px (square; a multiple of 16 so that video encoders take it unchanged).
@@ -157,3 +159,35 @@ class SymbolicRenderer:
             colour = _SUCCESS if outcome else _FAILURE
             image[:3], image[-3:], image[:, :3], image[:, -3:] = colour, colour, colour, colour
         return image
+
+
+class EpisodeFrames:
+    """An environment's ``rgb_array`` frames: its executor's picture, else the symbolic one.
+
+    Args:
+        env_id: Named in the warning when no render mode was chosen.
+        catalogue: The environment's catalogue.
+        layout: The environment's scene layout.
+        executor: The environment's execution backend (physics draws the MuJoCo scene).
+    """
+
+    def __init__(
+        self, env_id: str, catalogue: Catalogue, layout: SceneLayout, executor: Executor
+    ) -> None:
+        self.env_id = env_id
+        self.catalogue, self.layout, self.executor = catalogue, layout, executor
+        self._symbolic: SymbolicRenderer | None = None
+
+    def frame(
+        self, render_mode: str | None, task: Template, state: State, outcome: bool | None
+    ) -> np.ndarray | None:
+        """The frame of ``render_mode="rgb_array"`` (warns and returns ``None`` otherwise)."""
+        if render_mode is None:
+            gym.logger.warn(f"{self.env_id}: render() needs render_mode='rgb_array' at make()")
+            return None
+        frame = self.executor.render()
+        if frame is not None:
+            return frame
+        if self._symbolic is None:
+            self._symbolic = SymbolicRenderer(self.catalogue, self.layout)
+        return self._symbolic.draw(task, state, outcome)

@@ -22,7 +22,7 @@ from kg.makedrink.rules import ground_truth
 from kg.store.base import ActionStep
 from kg.transfer import sequence_matches, transfer
 from skillkg_env.envs.common import choose_task, episode_parameters, log_episode
-from skillkg_env.envs.render import SymbolicRenderer
+from skillkg_env.envs.render import EpisodeFrames
 from skillkg_env.execution import ExecutionResult, ExecutorContext, SymbolicModel, make_executor
 from skillkg_env.observation import KGObserver, KGView, SceneLayout
 from skillkg_env.options import (
@@ -149,7 +149,7 @@ class TemplateSelectionEnv(gym.Env):
         )
         context = ExecutorContext(self.catalogue, self.kb, self.render_mode)
         self.executor = make_executor(options.execution, context)
-        self.renderer: SymbolicRenderer | None = None
+        self.frames = EpisodeFrames(self.env_id, self.catalogue, self.layout, self.executor)
         self.action_space = spaces.Discrete(len(self.candidates))
         self.observation_space = (
             self.observer.graph_space()
@@ -270,17 +270,9 @@ class TemplateSelectionEnv(gym.Env):
 
     def render(self) -> np.ndarray | None:
         """An RGB picture of the state (``render_mode="rgb_array"``), else ``None``."""
-        if self.render_mode is None:
-            gym.logger.warn(f"{self.env_id}: render() needs render_mode='rgb_array' at make()")
-            return None
-        frame = self.executor.render()
-        if frame is not None:
-            return frame
-        if self.renderer is None:
-            self.renderer = SymbolicRenderer(self.catalogue, self.layout)
         task = self._task or self.tasks[0]
         state = self._state or self.model.initial_state(task)
-        return self.renderer.draw(task, state, self._outcome)
+        return self.frames.frame(self.render_mode, task, state, self._outcome)
 
     def close(self) -> None:
         """Release the executor (and the knowledge base, if opened from an address)."""

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from skillkg_env.sim.world.build import World
-from skillkg_env.sim.world.particles import in_cavity
+from skillkg_env.sim.world.cavities import in_cavity
 from skillkg_env.sim.world.queries import all_particles, cavity_of
 from skillkg_env.sim.world.welds import grasp_weld_id
 

@@ -32,8 +32,8 @@ from skillkg_env.sim.robot.ik import IKSolver
 from skillkg_env.sim.robot.model import GRIPPER_CLOSED, GRIPPER_OPEN, PAD_GEOMS
 from skillkg_env.sim.robot.planning import CollisionChecker, PlannerConfig
 from skillkg_env.sim.robot.trajectory import time_parameterize
+from skillkg_env.sim.world import queries
 from skillkg_env.sim.world.build import World
-from skillkg_env.sim.world.queries import held
 from skillkg_env.sim.world.welds import engage_grasp_weld, release_grasp_weld
 
 SLOW_VELOCITY = np.full(6, 0.4)  # rad/s, joint speed limit of guarded Cartesian moves
@@ -374,7 +374,7 @@ class Robot:
 
     def holding(self) -> str | None:
         """The object welded to the gripper (read from the weld state), if any."""
-        welded = held(self.world)
+        welded = queries.held(self.world)
         return welded[0] if welded else None
 
     def expect_holding(self, name: str) -> None:
@@ -383,5 +383,8 @@ class Robot:
         Raises:
             PrimitiveError: ``not_holding`` otherwise.
         """
-        if self.holding() != name:
-            raise PrimitiveError("not_holding", f"{name} is not in the gripper")
+        holding = self.holding()
+        if holding != name:
+            raise PrimitiveError(
+                "not_holding", f"{name} is not in the gripper ({holding or 'nothing'} is)"
+            )

@@ -42,7 +42,7 @@ RIM_CLEARANCE = 0.006  # m, pads' lowest point above a container's rim when drop
 DROP_HEIGHT = 0.03  # m, a dropped-in object's lowest point above the rim before lowering
 SETTLE_TIME = 0.4  # s, after a release, before judging where the object rests
 # rad, the most a placed object may tilt for the place to count as done: stricter than the
-# goal's knocked-over tilt (skillkg_env.sim.goals.checks.STANDING_TILT), so that an object the
+# goal's upright (skillkg_env.sim.goals.trace.UPRIGHT_TILT, 25 deg), so that an object the
 # robot placed is never one the goal finds knocked over
 PLACED_TILT = math.radians(20)
 LANDED_SLACK = 0.01  # m, tolerance of "the dropped-in object's base lies in the container"

@@ -30,8 +30,8 @@ from skillkg_env.sim.primitives.geometry import (
     tcp_for,
 )
 from skillkg_env.sim.world.build import World
+from skillkg_env.sim.world.cavities import in_cavity
 from skillkg_env.sim.world.objects import WALL, spoon_bowl
-from skillkg_env.sim.world.particles import in_cavity
 from skillkg_env.sim.world.queries import cavity_of
 from skillkg_env.sim.world.welds import engage_weld, pin_weld_ids
 

@@ -3,7 +3,9 @@
 Physics, task and factory kept apart in dm_control's way:
 
 * :mod:`~skillkg_env.sim.world.objects`: the container, tool and packaging models (MJCF
-  factories) and their cavities.
+  factories).
+* :mod:`~skillkg_env.sim.world.cavities`: their fillable volumes, and which points lie in
+  them.
 * :mod:`~skillkg_env.sim.world.particles`: particle sets standing in for liquids and powders.
 * :mod:`~skillkg_env.sim.world.scene`: the platform, the robot and the objects at the four
   areas (:func:`build_scene`).

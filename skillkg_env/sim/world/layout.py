@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from kg.makedrink.fields import COLOURS
 from kg.makedrink.model import Beverage, Catalogue, Template
 from kg.makedrink.rules import initial_state
-from skillkg_env.sim.world import objects
+from skillkg_env.sim.world.cavities import Cavity, cavity
 from skillkg_env.sim.world.particles import PARTICLE_GAP, ParticleSpec, pack
 
 MIN_RADIUS = {"liquid": 0.006, "powder": 0.005}  # m, smallest simulated particle per phase
@@ -99,10 +99,10 @@ def _sim_size(beverage: Beverage, radius: float) -> tuple[float, float, float]:
     return (x, y, z)
 
 
-def _layer_capacity(cavity: objects.Cavity, radius: float) -> int:
+def _layer_capacity(cavity: Cavity, radius: float) -> int:
     """Particles of ``radius`` in one layer of ``cavity`` (as :func:`pack` lays them)."""
     half = (*cavity.half_extents[:2], radius + 0.001)  # m, room for exactly one layer
-    one = objects.Cavity(cavity.center, half, cavity.shape)
+    one = Cavity(cavity.center, half, cavity.shape)
     count = 0
     while True:
         try:
@@ -119,7 +119,7 @@ class Stock:
     plug_half_height: float
     plug_center_z: float
     radius: float
-    loose: objects.Cavity
+    loose: Cavity
     count: int
 
 
@@ -129,8 +129,8 @@ def stock_geometry(kind: str, size: tuple[float, float, float], radius: float) -
     Raises:
         ValueError: If the container is too shallow for :data:`STOCK_LAYERS` layers.
     """
-    cavity = objects.cavity(kind, size)
-    cz, hz = cavity.center[2], cavity.half_extents[2]
+    space = cavity(kind, size)
+    cz, hz = space.center[2], space.half_extents[2]
     top = cz + hz - STOCK_HEADROOM
     gap = PARTICLE_GAP  # m, the packing clearance of pack
     loose_height = STOCK_LAYERS * (2 * radius + gap) + 2 * gap + 0.0002
@@ -138,10 +138,8 @@ def stock_geometry(kind: str, size: tuple[float, float, float], radius: float) -
     bottom = cz - hz
     if plug_top <= bottom:
         raise ValueError(f"a {kind} of size {size} m is too small for {STOCK_LAYERS} layers")
-    r_in = cavity.half_extents[0]
-    loose = objects.Cavity(
-        (0.0, 0.0, (plug_top + top) / 2), (r_in, r_in, loose_height / 2), cavity.shape
-    )
+    r_in = space.half_extents[0]
+    loose = Cavity((0.0, 0.0, (plug_top + top) / 2), (r_in, r_in, loose_height / 2), space.shape)
     layer = _layer_capacity(loose, radius)
     count = (STOCK_LAYERS - 1) * layer + math.ceil(STOCK_TOP_FILL * layer)
     return Stock((plug_top - bottom) / 2, (plug_top + bottom) / 2, r_in - 0.0005, loose, count)

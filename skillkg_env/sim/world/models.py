@@ -17,6 +17,7 @@ from dm_control import mjcf
 from skillkg_env.sim.frames import yaw_rotation
 from skillkg_env.sim.naming import particle_name, pin_weld_name
 from skillkg_env.sim.world import objects
+from skillkg_env.sim.world.cavities import cavity as container_cavity
 from skillkg_env.sim.world.layout import (
     DENSITY,
     MIN_EMPTY_MASS_FRACTION,
@@ -95,7 +96,7 @@ def fill(
         stock = stock_geometry(obj.kind, obj.size, max(g.spec.radius for g in groups))
         _add_stock_plug(root, obj, stock, groups[0].spec.rgba)
         _widen_mouth(root, obj)
-    cavity = stock.loose if stock is not None else objects.cavity(obj.kind, obj.size)
+    cavity = stock.loose if stock is not None else container_cavity(obj.kind, obj.size)
     radius = max(g.spec.radius for g in groups)
     centres = pack(cavity, sum(g.spec.count for g in groups), radius)
     centres = centres @ yaw_rotation(yaw).T + base

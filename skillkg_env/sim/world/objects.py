@@ -9,7 +9,7 @@ frame has its origin at the centre of the base, z up.
 Every model carries three sites: ``grasp`` (where the gripper should close; for the kettle the
 handle, for the spoon the handle end), ``mouth`` (centre of the opening, z out of it; absent
 on the tea bag) and ``cavity`` (centre of the fillable volume, absent on the tea bag). The
-fillable volume itself is returned by :func:`cavity`.
+fillable volume itself is :func:`skillkg_env.sim.world.cavities.cavity`.
 
 Sizes are the object's extents (x, y, z) in m, as the make-drink catalogue gives them; for
 round objects x = y is the body's diameter (a kettle's spout and handle stick out of it):
@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 from dm_control import mjcf
 
@@ -49,26 +48,8 @@ OBJECT_SOLREF = "0.005 1"  # contact time constant s (2.5 steps), damping ratio:
 SPOON_BOWL_HALF_LENGTH = 0.65  # of the spoon's width: the bowl is 1.3 times as long as wide
 KETTLE_HANDLE_OUT = 0.035  # m, the kettle's handle bar beyond its body radius
 KETTLE_HANDLE_HEIGHT = 0.575  # of the kettle's height, the middle of its handle bar
-
-
-@dataclass(frozen=True)
-class Cavity:
-    """Fillable volume of a container in its object frame.
-
-    Attributes:
-        center: Centre of the volume, m.
-        half_extents: (radius, radius, half height) for a cylinder, half sizes for a box, m.
-        shape: ``"cylinder"`` or ``"box"``.
-    """
-
-    center: tuple[float, float, float]
-    half_extents: tuple[float, float, float]
-    shape: str
-
-    def heaped(self, height: float) -> Cavity:
-        """This volume extended ``height`` m above its top (what is heaped in the opening)."""
-        (cx, cy, cz), (hx, hy, hz) = self.center, self.half_extents
-        return Cavity((cx, cy, cz + height / 2), (hx, hy, hz + height / 2), self.shape)
+JAR_NECK = 0.75  # of a jar's inside radius, the radius of its neck's opening
+CAN_OPENING = 0.55  # of a can's inside radius, the radius of its top's opening
 
 
 class _Builder:
@@ -160,16 +141,17 @@ class _Builder:
         return self.root
 
 
-def _check_size(kind: str, size: Sequence[float]) -> tuple[float, float, float]:
+def extents(kind: str, size: Sequence[float]) -> tuple[float, float, float]:
+    """The extents (x, y, z) of an object of ``kind``, m, checked to be three positive ones."""
     if len(size) != 3 or any(s <= 0 for s in size):
         raise ValueError(f"{kind}: size needs 3 positive extents (x, y, z) in m, got {tuple(size)}")
     x, y, z = (float(s) for s in size)
     return x, y, z
 
 
-def _round(kind: str, size: Sequence[float]) -> tuple[float, float]:
-    """(outer radius, height) of a round object sized (diameter, diameter, height)."""
-    x, y, z = _check_size(kind, size)
+def radius_height(kind: str, size: Sequence[float]) -> tuple[float, float]:
+    """(outer radius, height) of a round object sized (diameter, diameter, height), m."""
+    x, y, z = extents(kind, size)
     if abs(x - y) > 1e-3:
         raise ValueError(f"{kind}: a round object needs x = y (its diameter), got {x} and {y} m")
     if x / 2 <= 2 * WALL:
@@ -187,7 +169,7 @@ def _open_vessel(b: _Builder, radius: float, height: float) -> None:
 
 def cup(name: str, size: Sequence[float], mass: float, rgba: Sequence[float]) -> mjcf.RootElement:
     """An open cylindrical cup: a bottom disc and a ring of walls."""
-    radius, height = _round("cup", size)
+    radius, height = radius_height("cup", size)
     b = _Builder(name, mass, rgba)
     _open_vessel(b, radius, height)
     return b.finish()
@@ -195,36 +177,39 @@ def cup(name: str, size: Sequence[float], mass: float, rgba: Sequence[float]) ->
 
 def tin(name: str, size: Sequence[float], mass: float, rgba: Sequence[float]) -> mjcf.RootElement:
     """An opened tin: a wide open cylinder with an outer rim at the top."""
-    radius, height = _round("tin", size)
+    radius, height = radius_height("tin", size)
     b = _Builder(name, mass, rgba)
     _open_vessel(b, radius, height)
     b.ring("rim", radius, height - 0.006, height, thickness=0.003)
     return b.finish()
 
 
-def jar(name: str, size: Sequence[float], mass: float, rgba: Sequence[float]) -> mjcf.RootElement:
-    """An opened jar: a cylinder whose neck narrows to 75 % of the inside radius."""
-    radius, height = _round("jar", size)
+def _narrowed(
+    kind: str, part: str, opening: float, name: str, size: Sequence[float], mass: float, rgba
+) -> mjcf.RootElement:
+    """An open cylinder whose top ring ``part`` leaves an opening of ``opening`` x its inside."""
+    radius, height = radius_height(kind, size)
     b = _Builder(name, mass, rgba)
     _open_vessel(b, radius, height)
-    b.annulus("neck", 0.75 * (radius - WALL), radius - WALL / 2, height - WALL / 2)
+    b.annulus(part, opening * (radius - WALL), radius - WALL / 2, height - WALL / 2)
     return b.finish()
+
+
+def jar(name: str, size: Sequence[float], mass: float, rgba: Sequence[float]) -> mjcf.RootElement:
+    """An opened jar: a cylinder whose neck narrows to 75 % of the inside radius."""
+    return _narrowed("jar", "neck", JAR_NECK, name, size, mass, rgba)
 
 
 def can(name: str, size: Sequence[float], mass: float, rgba: Sequence[float]) -> mjcf.RootElement:
     """An opened drink can: a cylinder with a top whose central opening has radius 0.55."""
-    radius, height = _round("can", size)
-    b = _Builder(name, mass, rgba)
-    _open_vessel(b, radius, height)
-    b.annulus("top", 0.55 * (radius - WALL), radius - WALL / 2, height - WALL / 2)
-    return b.finish()
+    return _narrowed("can", "top", CAN_OPENING, name, size, mass, rgba)
 
 
 def bottle(
     name: str, size: Sequence[float], mass: float, rgba: Sequence[float]
 ) -> mjcf.RootElement:
     """A bottle: body up to 70 % of the height, a flat shoulder, and a neck above it."""
-    radius, height = _round("bottle", size)
+    radius, height = radius_height("bottle", size)
     neck_in = max(0.4 * radius, 0.018)  # m, wide enough for two particles side by side
     if neck_in + WALL >= radius:
         raise ValueError(f"bottle: radius {radius} m is too small for a {neck_in} m neck")
@@ -244,7 +229,7 @@ def kettle(
     name: str, size: Sequence[float], mass: float, rgba: Sequence[float]
 ) -> mjcf.RootElement:
     """A kettle: lidded cylinder, a spout trough at +x and a vertical handle at -x."""
-    radius, height = _round("kettle", size)
+    radius, height = radius_height("kettle", size)
     spout_z = 0.55 * height  # m, bottom of the spout opening
     b = _Builder(name, mass, rgba)
     b.cylinder("bottom", radius, BOTTOM / 2, [0, 0, BOTTOM / 2])
@@ -281,7 +266,7 @@ def spoon(name: str, size: Sequence[float], mass: float, rgba: Sequence[float]) 
     The bowl is as wide as the spoon and 1.3 times as long; its rim is as high as the handle
     is thick.
     """
-    length, width, thickness = _check_size("spoon", size)
+    length, width, thickness = extents("spoon", size)
     hx, hy = spoon_bowl(width)
     handle_len = length - 2 * hx
     if handle_len <= 0 or thickness <= SPOON_FLOOR + LIFT:
@@ -314,7 +299,7 @@ def carton(
     name: str, size: Sequence[float], mass: float, rgba: Sequence[float]
 ) -> mjcf.RootElement:
     """An opened carton: a box with a top panel over its -x 60 %, open over the +x 40 %."""
-    lx, ly, lz = _check_size("carton", size)
+    lx, ly, lz = extents("carton", size)
     b = _Builder(name, mass, rgba)
     _box_vessel(b, lx, ly, lz)
     panel = 0.6 * lx
@@ -327,7 +312,7 @@ def sachet(
     name: str, size: Sequence[float], mass: float, rgba: Sequence[float]
 ) -> mjcf.RootElement:
     """A torn-open sachet standing upright: a thin box open at the top."""
-    lx, ly, lz = _check_size("sachet", size)
+    lx, ly, lz = extents("sachet", size)
     if ly <= 2 * SACHET_WALL:
         raise ValueError(f"sachet: thickness {ly} m must exceed two walls ({2 * SACHET_WALL} m)")
     b = _Builder(name, mass, rgba)
@@ -340,7 +325,7 @@ def tea_bag(
     name: str, size: Sequence[float], mass: float, rgba: Sequence[float]
 ) -> mjcf.RootElement:
     """A tea bag lying flat: a solid pouch with a string and a paper tag."""
-    lx, ly, lz = _check_size("tea_bag", size)
+    lx, ly, lz = extents("tea_bag", size)
     b = _Builder(name, mass, rgba)
     b.box("pouch", [lx / 2, ly / 2, lz / 2], [0, 0, lz / 2])
     b.capsule("string", 0.001, [lx / 2, 0, lz / 2, lx / 2 + 0.04, 0, 0.002])
@@ -364,33 +349,6 @@ def _box_vessel(b: _Builder, lx: float, ly: float, lz: float, wall: float = WALL
         b.box(name, half, pos)
     b.site("grasp", [0, 0, 0.55 * lz])
     b.site("cavity", [0, 0, (BOTTOM + lz) / 2])
-
-
-def cavity(kind: str, size: Sequence[float]) -> Cavity | None:
-    """The fillable volume of a model built by ``FACTORIES[kind]`` with ``size``.
-
-    Returns:
-        The cavity in the object frame, or None for solid objects (the tea bag).
-    """
-    if kind not in FACTORIES:
-        raise ValueError(f"unknown object kind {kind!r}; choose one of {sorted(FACTORIES)}")
-    if kind == "tea_bag":
-        return None
-    if kind in ("carton", "sachet"):
-        lx, ly, lz = _check_size(kind, size)
-        wall = SACHET_WALL if kind == "sachet" else WALL
-        top = lz - WALL if kind == "carton" else lz
-        half = ((lx - 2 * wall) / 2, (ly - 2 * wall) / 2, (top - BOTTOM) / 2)
-        return Cavity((0.0, 0.0, (BOTTOM + top) / 2), half, "box")
-    if kind == "spoon":
-        _, width, thickness = _check_size(kind, size)
-        hx, hy = spoon_bowl(width)
-        half = (hx - SPOON_FLOOR, hy - SPOON_FLOOR, (thickness - SPOON_FLOOR) / 2)
-        return Cavity((0.0, 0.0, (SPOON_FLOOR + thickness) / 2), half, "box")
-    radius, height = _round(kind, size)
-    top = {"kettle": 0.55 * height, "bottle": 0.7 * height - WALL}.get(kind, height - WALL)
-    r_in = radius - WALL
-    return Cavity((0.0, 0.0, (BOTTOM + top) / 2), (r_in, r_in, (top - BOTTOM) / 2), "cylinder")
 
 
 FACTORIES: dict[str, Callable[..., mjcf.RootElement]] = {

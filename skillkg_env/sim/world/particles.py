@@ -22,7 +22,7 @@ import numpy as np
 from dm_control import mjcf
 
 from skillkg_env.sim.naming import particle_name
-from skillkg_env.sim.world.objects import Cavity
+from skillkg_env.sim.world.cavities import Cavity
 
 PHASES = ("liquid", "powder")
 PARTICLE_GAP = 0.0005  # m, clearance between packed particles and from the walls
@@ -151,33 +151,3 @@ def add_particles(
         )
         names.append(name)
     return names
-
-
-def in_cavity(
-    points: np.ndarray,
-    body_pos: np.ndarray,
-    body_mat: np.ndarray,
-    cavity: Cavity,
-    slack: float = 0.002,
-) -> np.ndarray:
-    """Which points lie inside a container's cavity.
-
-    Args:
-        points: World positions, shape (n, 3), m.
-        body_pos: World position of the container's body, shape (3,), m.
-        body_mat: World rotation of the container's body, shape (3, 3) or (9,).
-        cavity: The container's cavity (object frame), see
-            :func:`skillkg_env.sim.world.objects.cavity`.
-        slack: Tolerance added to every extent, m.
-
-    Returns:
-        Boolean mask, shape (n,).
-    """
-    rotation = np.asarray(body_mat).reshape(3, 3)
-    local = (np.asarray(points).reshape(-1, 3) - body_pos) @ rotation
-    offset = local - np.asarray(cavity.center)
-    half = np.asarray(cavity.half_extents) + slack
-    vertical = np.abs(offset[:, 2]) <= half[2]
-    if cavity.shape == "cylinder":
-        return vertical & (np.hypot(offset[:, 0], offset[:, 1]) <= half[0])
-    return vertical & (np.abs(offset[:, 0]) <= half[0]) & (np.abs(offset[:, 1]) <= half[1])

@@ -14,8 +14,7 @@ import math
 import numpy as np
 
 from skillkg_env.sim.world.build import World
-from skillkg_env.sim.world.objects import Cavity, cavity
-from skillkg_env.sim.world.particles import in_cavity
+from skillkg_env.sim.world.cavities import Cavity, cavity, in_cavity
 from skillkg_env.sim.world.welds import welded
 
 HEAP_HEIGHT = 0.03  # m, above a container's cavity a particle still counts as in it (spilled)

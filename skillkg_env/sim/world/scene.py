@@ -23,6 +23,7 @@ from skillkg_env.sim.frames import yaw_quat, yaw_rotation
 from skillkg_env.sim.naming import GRIPPER_PREFIX, PARTICLE_TAG, object_frame
 from skillkg_env.sim.robot import model as robot
 from skillkg_env.sim.world import objects
+from skillkg_env.sim.world.cavities import cavity
 from skillkg_env.sim.world.particles import ParticleSpec, add_particles, pack
 from skillkg_env.sim.world.welds import add_grasp_weld
 
@@ -124,7 +125,7 @@ def _validate(specs: Sequence[ObjectSpec]) -> None:
                 f"choose one of {sorted(objects.FACTORIES)}"
             )
         area_position(spec.area)
-        if spec.particles is not None and objects.cavity(spec.kind, spec.size) is None:
+        if spec.particles is not None and cavity(spec.kind, spec.size) is None:
             raise ValueError(f"object {spec.name!r}: a {spec.kind} cannot hold particles")
 
 
@@ -161,8 +162,7 @@ def build_scene(specs: Sequence[ObjectSpec] = ()) -> mjcf.RootElement:
         base = spawn_position(spec.area, spec.offset)
         attach_object(root, model, spec.name, base, spec.yaw)
         if spec.particles is not None:
-            cavity = objects.cavity(spec.kind, spec.size)
-            local = pack(cavity, spec.particles.count, spec.particles.radius)
+            local = pack(cavity(spec.kind, spec.size), spec.particles.count, spec.particles.radius)
             rotation = yaw_rotation(spec.yaw)
             add_particles(root, spec.name, spec.particles, local @ rotation.T + base)
     add_home_key(root)

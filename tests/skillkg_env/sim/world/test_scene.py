@@ -9,7 +9,8 @@ import pytest
 from skillkg_env.sim import ObjectSpec, ParticleSpec, build_scene, make_scene
 from skillkg_env.sim.robot import model as robot
 from skillkg_env.sim.world import objects, scene, welds
-from skillkg_env.sim.world.particles import in_cavity, pack
+from skillkg_env.sim.world.cavities import cavity, in_cavity
+from skillkg_env.sim.world.particles import pack
 from skillkg_env.sim.world.scene import object_body_id, particle_body_ids
 from tests.skillkg_env.sim.helpers import (
     CUP,
@@ -46,8 +47,8 @@ def inside(model: mujoco.MjModel, data: mujoco.MjData, spec: ObjectSpec, owner: 
     """Number of ``owner``'s particles inside ``spec``'s cavity."""
     body = object_body_id(model, spec.name)
     points = data.xpos[particle_body_ids(model, owner)]
-    cavity = objects.cavity(spec.kind, spec.size)
-    return int(in_cavity(points, data.xpos[body], data.xmat[body], cavity).sum())
+    space = cavity(spec.kind, spec.size)
+    return int(in_cavity(points, data.xpos[body], data.xmat[body], space).sum())
 
 
 def test_factories_cover_tools_and_packaging():
@@ -156,11 +157,11 @@ def test_particle_spec_validates():
 
 
 def test_pack_fills_from_the_bottom_without_overlap():
-    cavity = objects.cavity("cup", (0.075, 0.075, 0.095))
-    centres = pack(cavity, 30, 0.006)
+    space = cavity("cup", (0.075, 0.075, 0.095))
+    centres = pack(space, 30, 0.006)
     distances = np.linalg.norm(centres[:, None] - centres[None], axis=-1)
     assert distances[np.triu_indices(30, 1)].min() >= 0.012
-    assert np.all(in_cavity(centres, np.zeros(3), np.eye(3), cavity, slack=0.0))
+    assert np.all(in_cavity(centres, np.zeros(3), np.eye(3), space, slack=0.0))
     assert centres[:, 2].min() == pytest.approx(objects.BOTTOM + 0.0005 + 0.006)
 
 
