@@ -1,4 +1,4 @@
-"""Goal checks read from the simulation: was the drink poured, stirred, made?
+"""The goal check of each task type, read from the final state and the goal trace.
 
 Nothing here looks at the action sequence that was executed: every check reads the MuJoCo state
 (poses, welds, particles inside cavities, :mod:`skillkg_env.sim.world.queries`) or the
