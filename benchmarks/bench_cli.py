@@ -76,7 +76,7 @@ def skill_transfer(
     if execution == "physics":
         _skill_transfer_physics(names, seeds, trials, workers, tasks, rl_timesteps, out)
         return
-    from benchmarks.skill_transfer import markdown_table, run_symbolic
+    from benchmarks.skill_transfer.symbolic import markdown_table, run_symbolic
 
     out = out or Path("results/skill_transfer/symbolic.json")
     report = _run(
@@ -103,8 +103,8 @@ def _skill_transfer_physics(
     rl_timesteps: int,
     out: Path | None,
 ) -> None:
-    from benchmarks.skill_transfer_physics import PhysicsConfig, run_physics
-    from benchmarks.skill_transfer_report import markdown_table, write_report
+    from benchmarks.skill_transfer.physics import PhysicsConfig, run_physics
+    from benchmarks.skill_transfer.report import markdown_table, write_report
 
     out = out or Path("results/skill_transfer/physics.json")
     config = PhysicsConfig(

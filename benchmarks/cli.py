@@ -10,8 +10,8 @@ from __future__ import annotations
 import typer
 
 from benchmarks.bench_cli import bench_app
-from benchmarks.leaderboard import leaderboard_command
-from benchmarks.submission_cli import validate_command
+from benchmarks.leaderboard.board import leaderboard_command
+from benchmarks.submission.cli import validate_command
 from kg.cli import kb_app
 from kg.datasets.cli import data_app
 from kg.kb_cli import register as register_kb_commands

@@ -3,7 +3,7 @@ from __future__ import annotations
 import pytest
 
 from agents.registry import make_agent
-from benchmarks.skill_transfer import run_symbolic
+from benchmarks.skill_transfer.symbolic import run_symbolic
 from benchmarks.submission import make_submission, validate_submission
 from tests.agents.external_agent import CategoryAgent, DuckAgent
 

@@ -299,7 +299,7 @@ def test_parity_with_memory_on_skillkg_meta(skillkg_pair) -> None:
     memory, neo4j = skillkg_pair
     assert neo4j.stats().entities == 3064 and neo4j.stats().triples == 13148
     _compare(memory, neo4j, seed=0, samples=12)
-    from benchmarks.kb_query import sample_queries
+    from benchmarks.speed.kb_query import sample_queries
 
     for depth in range(1, 7):
         for query in sample_queries(memory, depth, 40, seed=depth):

@@ -63,7 +63,7 @@ def test_serialised_graph_parses_back(rdf: RdfStore, tmp_path: Path) -> None:
 
 
 def _parity(memory: MemoryStore, rdf: RdfStore, queries_per_depth: int) -> None:
-    from benchmarks.kb_query import sample_queries
+    from benchmarks.speed.kb_query import sample_queries
 
     for depth in range(1, 7):
         queries = sample_queries(memory, depth, queries_per_depth, seed=depth)

@@ -11,7 +11,7 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from benchmarks.skill_transfer import Choice, summarise
+from benchmarks.skill_transfer.symbolic import Choice, summarise
 from benchmarks.submission import (
     export,
     load_schema,
@@ -19,7 +19,7 @@ from benchmarks.submission import (
     submission_filename,
     validate_submission,
 )
-from benchmarks.submission_cli import validate_command
+from benchmarks.submission.cli import validate_command
 
 ROOT = Path(__file__).resolve().parents[2]
 SHA = "0123456789abcdef0123456789abcdef01234567"
@@ -248,7 +248,7 @@ def test_episode_consistency() -> None:
 
 def test_trial_dependent_choices_and_physics_report_records() -> None:
     """Shaped like skill_transfer_physics: ``records``, accuracies over template x trial."""
-    from benchmarks.rl_common import aggregate
+    from benchmarks.rl.common import aggregate
 
     report = physics_report()
     records = report["agents"]["toy"].pop("episodes")

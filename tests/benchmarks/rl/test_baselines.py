@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from benchmarks.rl_baselines import RLBaselineConfig, markdown_table, run_rl_baselines
-from benchmarks.rl_common import execution_unavailable, over_executions, parse_executions
+from benchmarks.rl.baselines import RLBaselineConfig, markdown_table, run_rl_baselines
+from benchmarks.rl.common import execution_unavailable, over_executions, parse_executions
 
 
 @pytest.fixture(scope="module")

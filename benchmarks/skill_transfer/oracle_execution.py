@@ -8,7 +8,7 @@ the primitives and goal checks should make the right sequence succeed (goal: at 
 :data:`GOAL_SUCCESS` overall), so that execution accuracy in the skill-transfer benchmark
 reflects the chosen sequences, not the simulator.
 
-Run ``python -m benchmarks.oracle_execution --trials 5 --out results/oracle_execution.json``
+Run ``skillkg bench oracle --trials 5 --out results/oracle_execution/oracle.json``
 (writes the JSON report and a Markdown table beside it; see ``--help``).
 """
 

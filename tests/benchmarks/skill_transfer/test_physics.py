@@ -8,14 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.skill_transfer_physics import (
+from benchmarks.skill_transfer.physics import (
     ORACLE,
     PhysicsConfig,
     run_physics,
     summarise_agent,
     trial_seed,
 )
-from benchmarks.skill_transfer_report import markdown_table, write_report
+from benchmarks.skill_transfer.report import markdown_table, write_report
 
 
 @pytest.fixture(scope="module")

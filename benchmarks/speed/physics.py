@@ -13,8 +13,8 @@ Figures, all on one core (CPU time, so a shared machine inflates only the wall t
 * **Full executions**: wall and CPU time of one ground-truth execution per task type.
 
 Goals: >= :data:`GOAL_STEPS_PER_S` steps/s, planning median <= :data:`GOAL_PLAN_MS`,
-a full make-drink execution <= :data:`GOAL_MAKE_S` on one core. ``benchmarks.env_speed`` calls
-:func:`run_benchmark`; run it alone with ``python -m benchmarks.physics_speed``.
+a full make-drink execution <= :data:`GOAL_MAKE_S` on one core. ``benchmarks.speed.env`` calls
+:func:`run_benchmark`; run it alone with ``python -m benchmarks.speed.physics``.
 """
 
 from __future__ import annotations

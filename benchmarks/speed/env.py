@@ -4,10 +4,10 @@ Symbolic execution (the knowledge's pre- and postconditions) is timed for every 
 id through ``gym.make``, wrappers included, with seeded random actions on one thread. Physics
 execution: one episode per template-selection id (the first test task of the id, the prior
 whose transfer is the ground truth) timed through ``gym.make(..., execution="physics")``, and
-the simulation's own figures (:mod:`benchmarks.physics_speed`: MuJoCo steps/s beside raw
+the simulation's own figures (:mod:`benchmarks.speed.physics`: MuJoCo steps/s beside raw
 ``mj_step``, IK and planning time, one full execution per task type).
 
-Run ``python -m benchmarks.env_speed`` (see ``--help``).
+Run ``python -m benchmarks.speed.env`` (see ``--help``).
 """
 
 from __future__ import annotations
@@ -134,7 +134,7 @@ def format_report(report: dict[str, object]) -> str:
         ]
     physics = report["physics"]
     if isinstance(physics, dict):
-        from benchmarks.physics_speed import format_report as physics_report
+        from benchmarks.speed.physics import format_report as physics_report
 
         lines += [
             "",

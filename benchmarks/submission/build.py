@@ -27,7 +27,7 @@ from pathlib import Path
 
 import jsonschema
 
-from benchmarks.submission_checks import (
+from benchmarks.submission.checks import (
     RANKING_KEYS,
     TOLERANCE,
     check_link_prediction,

@@ -22,7 +22,7 @@ from stable_baselines3.common.utils import set_random_seed
 
 import skillkg_env  # noqa: F401 - registers the ids
 from agents.rl import ExtractorConfig, FlatActionMask, PPOConfig, model_predictor, train_ppo
-from benchmarks.rl_common import aggregate, evaluate_on, over_executions
+from benchmarks.rl.common import aggregate, evaluate_on, over_executions
 
 PRIMITIVE_ENV = "SkillKG/MakeDrinkPrimitives-v0"
 VARIANTS: tuple[str, ...] = ("unmasked", "masked")
@@ -33,7 +33,7 @@ PRIMITIVE_KEYS: tuple[str, ...] = (
 
 
 class PrimitiveStageConfig(Protocol):
-    """The fields of :class:`benchmarks.rl_baselines.RLBaselineConfig` this stage reads."""
+    """The fields of :class:`benchmarks.rl.baselines.RLBaselineConfig` this stage reads."""
 
     seeds: int
     primitive_variants: tuple[str, ...]

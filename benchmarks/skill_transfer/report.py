@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from benchmarks.skill_transfer import PAPER_TABLE3
+from benchmarks.skill_transfer.symbolic import PAPER_TABLE3
 
 
 def _pct(entry: dict[str, Any]) -> str:

@@ -70,7 +70,7 @@ QUICK_TASKS = ("Pour_Tea_e", "Stir_Milk_d", "Make_Tea_c")
 
 def stage_make_drink(options: Options) -> StageResult:
     """Statistics and catalogue report of our make-drink knowledge."""
-    from benchmarks.reports import make_drink_report
+    from benchmarks.leaderboard.sections import make_drink_report
     from kg.makedrink import load_catalogue, oracle_bound
     from kg.summary import make_drink_summary
 
@@ -87,7 +87,7 @@ def stage_make_drink(options: Options) -> StageResult:
 
 def stage_skillkg(options: Options) -> StageResult:
     """Statistics of the published SkillKG data (skipped when it is not found)."""
-    from benchmarks.reports import skillkg_report
+    from benchmarks.leaderboard.sections import skillkg_report
     from kg.summary import skillkg_summary
 
     try:
@@ -118,7 +118,7 @@ def neo4j_available() -> tuple[bool, str]:
 
 def stage_kb_query(options: Options) -> StageResult:
     """Path-query speed of the embedded store, Neo4j (when a server answers) and RDF (Fig. 5)."""
-    from benchmarks.kb_query import format_report, plot, run_benchmark
+    from benchmarks.speed.kb_query import format_report, plot, run_benchmark
 
     backends = ["memory", "rdf"] if options.quick else ["memory", "rdf", "rdf-text"]
     ok, why = neo4j_available()
@@ -149,7 +149,7 @@ def stage_kb_query(options: Options) -> StageResult:
 
 def stage_env_speed(options: Options) -> StageResult:
     """Episodes per second (symbolic), physics episode times and the simulation's speed."""
-    from benchmarks.env_speed import format_report, run_benchmark
+    from benchmarks.speed.env import format_report, run_benchmark
 
     report = run_benchmark(episodes=200 if options.quick else 2000)
     rows = report["symbolic"]  # type: ignore[index]
@@ -201,7 +201,7 @@ def stage_link_prediction(options: Options) -> StageResult:
 
 def stage_rl(options: Options) -> StageResult:
     """Stable-Baselines3 baselines on the template and primitive environments (symbolic)."""
-    from benchmarks.rl_baselines import markdown_table, run_rl_baselines
+    from benchmarks.rl.baselines import markdown_table, run_rl_baselines
 
     report = run_rl_baselines(
         options.quick, 1 if options.quick else 3, options.out / "rl", progress=_quiet
@@ -224,8 +224,8 @@ def stage_rl(options: Options) -> StageResult:
 
 def stage_skill_transfer(options: Options) -> StageResult:
     """Skill transfer in physics (Table 3): sequence and execution accuracy of every agent."""
-    from benchmarks.skill_transfer_physics import PhysicsConfig, run_physics
-    from benchmarks.skill_transfer_report import markdown_table, write_report
+    from benchmarks.skill_transfer.physics import PhysicsConfig, run_physics
+    from benchmarks.skill_transfer.report import markdown_table, write_report
 
     agents = ("pattern", "transe", "distmult", "line-bfs", "rgcn", "ppo", "dqn")
     config = PhysicsConfig(

@@ -10,7 +10,7 @@ Two kinds of query, each of depth ``d``, start at an entity:
 The workload is drawn once, from seeded random walks over the graph, so each path exists, and
 the same queries run on every backend.
 
-Run ``python -m benchmarks.kb_query --backends memory --depths 1-6`` (see ``--help``).
+Run ``python -m benchmarks.speed.kb_query --backends memory --depths 1-6`` (see ``--help``).
 """
 
 from __future__ import annotations

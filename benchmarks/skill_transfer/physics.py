@@ -41,8 +41,8 @@ import gymnasium as gym
 from tqdm.auto import tqdm
 
 import skillkg_env  # noqa: F401 - registers the ids
-from benchmarks.rl_common import aggregate
-from benchmarks.skill_transfer import PAPER_TABLE3
+from benchmarks.rl.common import aggregate
+from benchmarks.skill_transfer.symbolic import PAPER_TABLE3
 
 ENV_ID = "SkillKG/AllTasks-v0"
 RL_AGENTS = ("ppo", "dqn")

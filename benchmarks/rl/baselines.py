@@ -8,10 +8,10 @@ ground truth) and execution accuracy (symbolic; physics with ``--eval-execution 
 that backend exists, otherwise reported as skipped with the reason). Mean ± std over seeds.
 
 Primitives (``SkillKG/MakeDrinkPrimitives-v0``): PPO without and with action masking, trained
-on the 9 prior tasks and evaluated on the 27 test tasks (:mod:`benchmarks.rl_primitives`).
-Training curves are plotted by :mod:`benchmarks.rl_plots`.
+on the 9 prior tasks and evaluated on the 27 test tasks (:mod:`benchmarks.rl.primitives`).
+Training curves are plotted by :mod:`benchmarks.rl.plots`.
 
-Run ``python -m benchmarks.rl_baselines --algos ppo,dqn --extractors mlp,gnn --seeds 3
+Run ``python -m benchmarks.rl.baselines --algos ppo,dqn --extractors mlp,gnn --seeds 3
 --timesteps 3072 --out results/rl/`` (``--quick``: 1 seed, tiny budgets, for CI).
 """
 
@@ -30,10 +30,10 @@ import typer
 
 import skillkg_env  # noqa: F401 - registers the ids
 from agents.rl import DQNConfig, ExtractorConfig, PPOConfig, model_predictor, train_dqn, train_ppo
-from benchmarks.rl_common import aggregate, evaluate_on, over_executions, parse_executions
-from benchmarks.rl_plots import plot_curves
-from benchmarks.rl_primitives import PRIMITIVE_ENV, run_primitive_stage
-from benchmarks.skill_transfer import PAPER_TABLE3
+from benchmarks.rl.common import aggregate, evaluate_on, over_executions, parse_executions
+from benchmarks.rl.plots import plot_curves
+from benchmarks.rl.primitives import PRIMITIVE_ENV, run_primitive_stage
+from benchmarks.skill_transfer.symbolic import PAPER_TABLE3
 from kg.makedrink import load_catalogue, oracle_bound
 
 TEMPLATE_ENV = "SkillKG/AllTasks-v0"

@@ -1,0 +1,1 @@
+"""The leaderboard: every benchmark in one run (``skillkg leaderboard``)."""

@@ -1,0 +1,1 @@
+"""RL baselines (Stable-Baselines3) on the template and primitive environments."""

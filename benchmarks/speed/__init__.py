@@ -1,0 +1,1 @@
+"""Speed benchmarks: knowledge-base queries, the environments, the simulation."""
