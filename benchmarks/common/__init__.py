@@ -5,4 +5,6 @@
   (Markdown, CSV, plot) written beside it.
 * :mod:`~benchmarks.common.cli`: the ``skillkg bench`` conventions (errors exit with code 2,
   comma-separated name lists).
+* :mod:`~benchmarks.common.runs`: where a run writes (a run directory under ``runs/`` unless
+  ``--out`` is given; never the committed ``results/`` unless asked).
 """

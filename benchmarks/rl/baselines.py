@@ -4,78 +4,42 @@ Template selection (``SkillKG/AllTasks-v0``): train on ``split="train"`` (the 9 
 symbolic execution, the env's default reward: execution success), then evaluate the
 deterministic policy on ``split="test"`` (the 27 unseen tasks, each once per trial via
 ``reset(options={"task": ...})``): sequence accuracy (the transferred sequence equals the
-ground truth) and execution accuracy (symbolic; physics with ``--eval-execution physics`` once
-that backend exists, otherwise reported as skipped with the reason). Mean ± std over seeds.
+ground truth) and execution accuracy (symbolic; with ``--eval-execution physics`` also in
+MuJoCo, or reported as skipped with the reason when that backend cannot run). Mean ± std over
+seeds.
 
 Primitives (``SkillKG/MakeDrinkPrimitives-v0``): PPO without and with action masking, trained
 on the 9 prior tasks and evaluated on the 27 test tasks (:mod:`benchmarks.rl.primitives`).
 Training curves are plotted by :mod:`benchmarks.rl.plots`.
 
-Run ``python -m benchmarks.rl.baselines --algos ppo,dqn --extractors mlp,gnn --seeds 3
---timesteps 3072 --out results/rl/`` (``--quick``: 1 seed, tiny budgets, for CI).
+Run ``skillkg bench rl --algos ppo,dqn --extractors mlp,gnn --seeds 3 --timesteps 3072``
+(or ``python -m benchmarks.rl.baselines``; ``--quick``: 1 seed, tiny budgets, a smoke test).
+The Markdown tables are in :mod:`benchmarks.rl.report`.
 """
 
 from __future__ import annotations
 
-import json
 import statistics
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, replace
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Any
 
 import gymnasium as gym
-import typer
 
 import skillkg_env  # noqa: F401 - registers the ids
 from agents.rl import DQNConfig, ExtractorConfig, PPOConfig, model_predictor, train_dqn, train_ppo
-from benchmarks.rl.common import aggregate, evaluate_on, over_executions, parse_executions
+from benchmarks.common.report import write_report
+from benchmarks.common.stats import aggregate
+from benchmarks.rl import PRIMITIVE_ENV, TEMPLATE_ENV
+from benchmarks.rl.common import evaluate_on, over_executions
+from benchmarks.rl.config import RLBaselineConfig, parse_executions
 from benchmarks.rl.plots import plot_curves
-from benchmarks.rl.primitives import PRIMITIVE_ENV, run_primitive_stage
+from benchmarks.rl.primitives import run_primitive_stage
+from benchmarks.rl.report import markdown_table
 from benchmarks.skill_transfer.symbolic import PAPER_TABLE3
 from kg.makedrink import load_catalogue, oracle_bound
-
-TEMPLATE_ENV = "SkillKG/AllTasks-v0"
-
-
-@dataclass(frozen=True)
-class RLBaselineConfig:
-    """What the driver trains and evaluates.
-
-    Attributes:
-        algos: ``ppo`` and/or ``dqn`` (template selection).
-        extractors: ``mlp`` and/or ``gnn``.
-        seeds: Seeds per agent (0 .. seeds-1).
-        timesteps: Training steps per template-selection run.
-        learning_starts: DQN steps before learning.
-        primitive_variants: ``unmasked`` and/or ``masked`` PPO on the primitive env.
-        primitive_timesteps: Training steps per primitive run.
-        eval_trials: Trials over the 27 test tasks (the paper: 5).
-        eval_executions: Execution backends of the evaluation (symbolic always first).
-    """
-
-    algos: tuple[str, ...] = ("ppo", "dqn")
-    extractors: tuple[str, ...] = ("mlp", "gnn")
-    seeds: int = 3
-    timesteps: int = 3072
-    learning_starts: int = 256
-    primitive_variants: tuple[str, ...] = ("unmasked", "masked")
-    primitive_timesteps: int = 12_000
-    eval_trials: int = 5
-    eval_executions: tuple[str, ...] = ("symbolic",)
-
-    @classmethod
-    def quick(cls) -> RLBaselineConfig:
-        """One seed and tiny budgets (a smoke test: the figures mean little)."""
-        return cls(
-            seeds=1,
-            timesteps=512,
-            learning_starts=128,
-            primitive_variants=("masked",),
-            primitive_timesteps=1024,
-            eval_trials=1,
-        )
 
 
 def template_env_fn(split: str, execution: str = "symbolic") -> Callable[[], gym.Env]:
@@ -253,151 +217,5 @@ def run_rl_baselines(
         "plots": plots,
     }  # fmt: skip
     report["seconds"] = round(time.perf_counter() - begin, 2)
-    (out / "rl_baselines.json").write_text(json.dumps(report, indent=2, default=str) + "\n")
-    (out / "rl_baselines.md").write_text(markdown_table(report))
+    write_report(report, out / "rl_baselines.json", markdown=markdown_table(report))
     return report
-
-
-def _pct(entry: dict[str, Any] | None) -> str:
-    if not entry:
-        return "—"
-    return f"{100 * entry['mean']:.2f} ± {100 * entry['std']:.2f}"
-
-
-def _row(cells: list[str]) -> str:
-    return "| " + " | ".join(cells) + " |"
-
-
-def _template_rows(report: dict[str, Any], physics: bool) -> list[str]:
-    header = ["agent", "test sequence acc.", "test execution acc. (symbolic)"]
-    header += ["test execution acc. (physics)"] if physics else []
-    header += ["train-split sequence acc.", "train time (s)"]
-    lines = [_row(header), _row(["---"] + ["---:"] * (len(header) - 1))]
-    for name, agent in report["template_selection"].items():
-        s = agent["summary"]
-        sym = s["symbolic"]
-        cells = [name, _pct(sym.get("sequence_accuracy")), _pct(sym.get("execution_accuracy"))]
-        if physics:
-            phys = s["physics"]
-            done = phys["status"] == "done"
-            cells.append(_pct(phys["execution_accuracy"]) if done else "skipped")
-        cells += [_pct(s["train_sequence_accuracy"]), f"{s['train_seconds']['mean']:.1f}"]
-        lines.append(_row(cells))
-    rnd = report["reference"]["random"]
-    cells = ["random choice (expected)", f"{100 * rnd['sequence_accuracy']:.2f}"]
-    cells += [f"{100 * rnd['execution_accuracy']:.2f}"] + ["—"] * (len(header) - 3)
-    return [*lines, _row(cells)]
-
-
-def _primitive_rows(report: dict[str, Any]) -> list[str]:
-    header = [
-        "agent",
-        "test success (deterministic)",
-        "test success (stochastic)",
-        "train-split success",
-        "invalid-action rate (test)",
-        "steps per episode (test)",
-        "train time (s)",
-    ]
-    lines = [_row(header), _row(["---"] + ["---:"] * (len(header) - 1))]
-    for name, agent in report["primitives"]["agents"].items():
-        s = agent["summary"]
-        test = s["test"]
-        cells = [name, _pct(test["success_rate"]), _pct(s["test_stochastic"]["success_rate"])]
-        cells += [_pct(s["train_split"]["success_rate"]), _pct(test["invalid_rate"])]
-        cells += [f"{test['mean_length']['mean']:.1f}", f"{s['train_seconds']['mean']:.1f}"]
-        lines.append(_row(cells))
-    for name, r in report["primitives"]["reference"].items():
-        cells = [f"{name} policy", f"{100 * r['success_rate']:.2f}", "—", "—"]
-        cells += [f"{100 * r['invalid_rate']:.2f}", f"{r['mean_length']:.1f}", "—"]
-        lines.append(_row(cells))
-    return lines
-
-
-def markdown_table(report: dict[str, Any]) -> str:
-    """The report as Markdown: template selection, then primitives, then notes."""
-    ref = report["reference"]
-    trials, seeds = report["eval"]["trials"], report["config"]["seeds"]
-    physics = "physics" in report["eval"]["executions"]
-    paper = ", ".join(f"{k} {v[0]:.2f} / {v[1]:.2f}" for k, v in ref["paper_table3"].items())
-    lines = [
-        "## RL baselines",
-        "",
-        f"Template selection ({TEMPLATE_ENV}): trained on the 9 prior tasks (symbolic), "
-        f"evaluated on the 27 test tasks x {trials} trial(s), deterministic policy; mean ± std "
-        f"over {seeds} seed(s), {report['config']['timesteps']} training steps per run.",
-        "",
-        *_template_rows(report, physics),
-        "",
-        f"Choosing by category: {100 * ref['category_baseline_sequence_accuracy']:.2f}% "
-        f"sequence accuracy; the paper's Table 3 (knowledge-graph agents, sequence / "
-        f"execution %): {paper}.",
-    ]
-    skipped = [
-        a["summary"]["physics"]
-        for a in report["template_selection"].values()
-        if a["summary"].get("physics", {}).get("status") == "skipped"
-    ]
-    if skipped:
-        lines += ["", f"Physics evaluation skipped: {skipped[0]['reason']}"]
-    lines += [
-        "",
-        f"Primitives ({PRIMITIVE_ENV}): PPO on the symbolic state keys, trained on the 9 "
-        f"priors, tested on the 27 test tasks x {trials} trial(s).",
-        "",
-        *_primitive_rows(report),
-        "",
-        f"Curves: {', '.join(report['plots'].values())}.",
-        "",
-    ]
-    return "\n".join(lines)
-
-
-def main(
-    algos: Annotated[str, typer.Option(help="Comma-separated: ppo,dqn.")] = "ppo,dqn",
-    extractors: Annotated[str, typer.Option(help="Comma-separated: mlp,gnn.")] = "mlp,gnn",
-    seeds: Annotated[int, typer.Option(help="Seeds per agent.")] = 3,
-    timesteps: Annotated[int | None, typer.Option(help="Template-selection steps per run.")] = None,
-    primitive_timesteps: Annotated[
-        int | None, typer.Option(help="Primitive steps per run.")
-    ] = None,
-    primitives: Annotated[
-        str | None, typer.Option(help="Comma-separated: unmasked,masked; 'none'.")
-    ] = None,
-    eval_execution: Annotated[
-        str, typer.Option(help="symbolic or physics (symbolic always).")
-    ] = "symbolic",
-    trials: Annotated[int | None, typer.Option(help="Trials over the test tasks.")] = None,
-    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results/rl"),
-    quick: Annotated[bool, typer.Option(help="1 seed, tiny budgets (smoke test).")] = False,
-) -> None:
-    """Train the RL baselines on the prior tasks and evaluate them on the test tasks."""
-    config = RLBaselineConfig.quick() if quick else RLBaselineConfig()
-    changes: dict[str, Any] = {
-        "algos": tuple(a.strip() for a in algos.split(",") if a.strip()),
-        "extractors": tuple(e.strip() for e in extractors.split(",") if e.strip()),
-    }
-    if timesteps is not None:
-        changes["timesteps"] = timesteps
-    if primitive_timesteps is not None:
-        changes["primitive_timesteps"] = primitive_timesteps
-    if primitives is not None:
-        changes["primitive_variants"] = tuple(
-            p.strip() for p in primitives.split(",") if p.strip() and p.strip() != "none"
-        )
-    if trials is not None:
-        changes["eval_trials"] = trials
-    report = run_rl_baselines(
-        quick, 1 if quick else seeds, out, eval_execution, replace(config, **changes)
-    )
-    print(markdown_table(report))
-    print(
-        f"wrote {out / 'rl_baselines.json'} and {out / 'rl_baselines.md'} in {report['seconds']} s"
-    )
-
-
-app = typer.Typer(pretty_exceptions_enable=False, add_completion=False)
-app.command()(main)
-
-if __name__ == "__main__":
-    app()

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import statistics
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any, Protocol
 
 import gymnasium as gym
@@ -11,22 +10,11 @@ import gymnasium as gym
 from agents.rl import run_episodes, summarise_episodes
 from skillkg_env.execution import resolve_factory
 
-EXECUTIONS: tuple[str, ...] = ("symbolic", "physics")
-
 
 class HasExecutions(Protocol):
     """A config naming the execution backends of the evaluation."""
 
     eval_executions: tuple[str, ...]
-
-
-def parse_executions(value: str) -> tuple[str, ...]:
-    """``"physics"`` / ``"symbolic,physics"`` -> ``("symbolic", "physics")`` (symbolic always)."""
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    unknown = sorted(set(names) - set(EXECUTIONS))
-    if unknown:
-        raise ValueError(f"unknown execution(s) {unknown}; use {', '.join(EXECUTIONS)}")
-    return tuple(e for e in EXECUTIONS if e == "symbolic" or e in names)
 
 
 def execution_unavailable(name: str) -> str | None:
@@ -36,16 +24,6 @@ def execution_unavailable(name: str) -> str | None:
     except Exception as error:  # ExecutionUnavailableError, ValueError
         return str(error)
     return None
-
-
-def aggregate(values: Sequence[float]) -> dict[str, Any]:
-    """``mean``, ``std`` (sample std over seeds, 0 for one) and ``per_seed``."""
-    values = [float(v) for v in values]
-    return {
-        "mean": statistics.fmean(values),
-        "std": statistics.stdev(values) if len(values) > 1 else 0.0,
-        "per_seed": values,
-    }
 
 
 def brief(summary: dict[str, Any]) -> dict[str, Any]:

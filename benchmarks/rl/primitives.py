@@ -22,10 +22,11 @@ from stable_baselines3.common.utils import set_random_seed
 
 import skillkg_env  # noqa: F401 - registers the ids
 from agents.rl import ExtractorConfig, FlatActionMask, PPOConfig, model_predictor, train_ppo
-from benchmarks.rl.common import aggregate, evaluate_on, over_executions
+from benchmarks.common.stats import aggregate
+from benchmarks.rl import PRIMITIVE_ENV
+from benchmarks.rl.common import evaluate_on, over_executions
+from benchmarks.rl.config import VARIANTS
 
-PRIMITIVE_ENV = "SkillKG/MakeDrinkPrimitives-v0"
-VARIANTS: tuple[str, ...] = ("unmasked", "masked")
 #: Observation keys the primitive-level agents see: the symbolic state and the task type.
 PRIMITIVE_KEYS: tuple[str, ...] = (
     "task_type", "at", "holding", "contains", "mixed", "affordances", "object_mask",

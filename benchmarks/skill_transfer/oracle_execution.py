@@ -8,23 +8,24 @@ the primitives and goal checks should make the right sequence succeed (goal: at 
 :data:`GOAL_SUCCESS` overall), so that execution accuracy in the skill-transfer benchmark
 reflects the chosen sequences, not the simulator.
 
-Run ``skillkg bench oracle --trials 5 --out results/oracle_execution/oracle.json``
-(writes the JSON report and a Markdown table beside it; see ``--help``).
+Run ``skillkg bench oracle --trials 5 --workers 2`` (or
+``python -m benchmarks.skill_transfer.oracle_execution``; writes the JSON report and a Markdown
+table beside it; see ``--help``).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
-import sys
 import time
 from collections import Counter
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Annotated
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import typer
+
+from benchmarks.common.cli import names, publish, run_or_exit
+from benchmarks.common.runs import default_out
 
 GOAL_SUCCESS = 0.95  # overall success rate the oracle sequences should reach
 
@@ -75,6 +76,12 @@ def run_benchmark(
 
     catalogue = load_catalogue()
     names = list(templates) if templates else list(catalogue.templates)
+    unknown = [name for name in names if name not in catalogue.templates]
+    if unknown:
+        raise ValueError(
+            f"unknown template(s) {', '.join(unknown)}; the catalogue has "
+            f"{', '.join(catalogue.templates)}"
+        )
     seeds = list(range(seed, seed + trials))
     begin = time.perf_counter()
     if workers > 1:
@@ -148,28 +155,23 @@ def format_report(report: dict[str, object]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command-line entry point."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=5, help="seeded trials per template")
-    parser.add_argument("--seed", type=int, default=0, help="first trial seed")
-    parser.add_argument("--templates", nargs="*", default=None, help="only these templates")
-    parser.add_argument("--workers", type=int, default=1, help="processes (one per core)")
-    parser.add_argument("--out", type=Path, default=None, help="JSON report (Markdown beside)")
-    args = parser.parse_args(argv)
-    if args.trials < 1 or args.workers < 1:
-        print("error: --trials and --workers must be >= 1", file=sys.stderr)
-        return 2
-    report = run_benchmark(args.trials, args.seed, args.templates, args.workers)
-    text = format_report(report)
-    print(text)
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(report, indent=2, default=dict) + "\n")
-        args.out.with_suffix(".md").write_text(text + "\n")
-        print(f"wrote {args.out} and {args.out.with_suffix('.md')}")
-    return 0
+def command(
+    trials: Annotated[int, typer.Option(min=1, help="Seeded trials per template.")] = 5,
+    seed: Annotated[int, typer.Option(help="First trial seed.")] = 0,
+    templates: Annotated[
+        str | None, typer.Option(help="Only these templates (comma-separated; default: all).")
+    ] = None,
+    workers: Annotated[int, typer.Option(min=1, help="Processes (one per core).")] = 1,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="JSON report (.md beside); default: a new run directory under runs/."),
+    ] = None,
+) -> None:
+    """Execute every template's ground-truth sequence in physics (the simulation's ceiling)."""
+    chosen = names(templates, "--templates", what="template") if templates else None
+    report = run_or_exit(run_benchmark, trials, seed, chosen, workers)
+    publish(report, default_out(out, "oracle", "oracle.json"), format_report(report))
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    typer.run(command)

@@ -25,7 +25,6 @@ templates' own sequences, the same trial seeds).
 
 from __future__ import annotations
 
-import os
 import statistics
 import time
 from collections import Counter
@@ -35,13 +34,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import gymnasium as gym
 from tqdm.auto import tqdm
 
 import skillkg_env  # noqa: F401 - registers the ids
-from benchmarks.rl.common import aggregate
+from benchmarks.common.stats import aggregate
 from benchmarks.skill_transfer.symbolic import PAPER_TABLE3
 
 ENV_ID = "SkillKG/AllTasks-v0"
@@ -147,6 +144,11 @@ def choose_all(
     config: PhysicsConfig, progress: Callable[[str], None] = print
 ) -> list[dict[str, Any]]:
     """Every agent's (and the oracle's) choice for every seed, test template and trial."""
+    if ORACLE in config.agents:
+        raise ValueError(f"{ORACLE!r} is the benchmark's bound, reported beside the agents")
+    twice = sorted({name for name in config.agents if config.agents.count(name) > 1})
+    if twice:
+        raise ValueError(f"agent(s) {', '.join(twice)} named twice")
     env = gym.make(ENV_ID, split="test", execution="symbolic")
     tasks = list(config.tasks or env.unwrapped.task_names)
     unknown = sorted(set(tasks) - set(env.unwrapped.task_names))

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 from typing import Any
 
+from benchmarks.common import report as common_report
 from benchmarks.skill_transfer.symbolic import PAPER_TABLE3
 
 
@@ -120,13 +120,10 @@ def plot(report: dict[str, Any], path: Path) -> Path:
 
 def write_report(report: dict[str, Any], path: Path) -> list[Path]:
     """The JSON report and, beside it, its Markdown table, CSV and plot."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(report, indent=2, default=str) + "\n")
-    markdown = path.with_suffix(".md")
-    markdown.write_text(markdown_table(report))
-    return [
+    return common_report.write_report(
+        report,
         path,
-        markdown,
-        write_csv(report, path.with_suffix(".csv")),
-        plot(report, path.with_suffix(".png")),
-    ]
+        markdown=markdown_table(report),
+        csv=lambda out: write_csv(report, out),
+        plot=lambda out: plot(report, out),
+    )

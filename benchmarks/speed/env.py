@@ -7,22 +7,20 @@ whose transfer is the ground truth) timed through ``gym.make(..., execution="phy
 the simulation's own figures (:mod:`benchmarks.speed.physics`: MuJoCo steps/s beside raw
 ``mj_step``, IK and planning time, one full execution per task type).
 
-Run ``python -m benchmarks.speed.env`` (see ``--help``).
+Run ``skillkg bench env-speed`` (or ``python -m benchmarks.speed.env``; see ``--help``).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
 import time
-from collections.abc import Sequence
 from pathlib import Path
+from typing import Annotated
 
-import gymnasium as gym
+import typer
 
-import skillkg_env  # noqa: F401  (registers the SkillKG/* ids)
+from benchmarks.common.cli import publish
 from benchmarks.common.machine import machine_info
+from benchmarks.common.runs import default_out
 
 #: Goal of the symbolic template environments, episodes per second on one core.
 SYMBOLIC_GOAL_EPS = 1000.0
@@ -30,11 +28,17 @@ SYMBOLIC_GOAL_EPS = 1000.0
 
 def registered_ids() -> list[str]:
     """The SkillKG environment ids, sorted."""
+    import gymnasium as gym
+
+    import skillkg_env  # noqa: F401  (registers the SkillKG/* ids)
+
     return sorted(env_id for env_id in gym.registry if env_id.startswith("SkillKG/"))
 
 
 def time_symbolic(env_id: str, episodes: int, seed: int = 0, **kwargs: object) -> dict[str, float]:
     """Run ``episodes`` seeded episodes with random actions; return episodes/s and steps/s."""
+    import gymnasium as gym
+
     env = gym.make(env_id, execution="symbolic", **kwargs)
     env.action_space.seed(seed)
     env.reset(seed=seed)
@@ -60,6 +64,8 @@ def time_symbolic(env_id: str, episodes: int, seed: int = 0, **kwargs: object) -
 
 def time_physics_episode(env_id: str, seed: int = 0) -> dict[str, object]:
     """One physics episode of ``env_id`` on its first test task with the right prior."""
+    import gymnasium as gym
+
     env = gym.make(env_id, split="test", execution="physics")
     task = env.unwrapped.task_names[0]
     correct = env.unwrapped.correct_actions(task)
@@ -150,27 +156,23 @@ def format_report(report: dict[str, object]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command-line entry point."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=2000, help="episodes per template env")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument(
-        "--no-physics", action="store_true", help="only the symbolic figures (no MuJoCo)"
-    )
-    parser.add_argument("--out", type=Path, default=None, help="write the JSON report here")
-    args = parser.parse_args(argv)
-    if args.episodes < 1:
-        print("error: --episodes must be >= 1", file=sys.stderr)
-        return 2
-    report = run_benchmark(args.episodes, args.seed, physics=not args.no_physics)
-    print(format_report(report))
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(report, indent=2) + "\n")
-        print(f"wrote {args.out}")
-    return 0
+def command(
+    episodes: Annotated[
+        int, typer.Option(min=1, help="Symbolic episodes per template env (primitives: /20).")
+    ] = 2000,
+    seed: Annotated[int, typer.Option(help="Seed of the episodes and actions.")] = 0,
+    physics: Annotated[
+        bool, typer.Option("--physics/--no-physics", help="Also time physics (MuJoCo).")
+    ] = True,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="JSON report (.md beside); default: a new run directory under runs/."),
+    ] = None,
+) -> None:
+    """Episodes per second of every registered environment (symbolic, and physics)."""
+    report = run_benchmark(episodes, seed, physics=physics)
+    publish(report, default_out(out, "env-speed", "env_speed.json"), format_report(report))
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    typer.run(command)

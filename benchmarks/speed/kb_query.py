@@ -10,36 +10,32 @@ Two kinds of query, each of depth ``d``, start at an entity:
 The workload is drawn once, from seeded random walks over the graph, so each path exists, and
 the same queries run on every backend.
 
-Run ``python -m benchmarks.speed.kb_query --backends memory --depths 1-6`` (see ``--help``).
+Run ``skillkg bench kb-query --backends memory --depths 1-6`` (or
+``python -m benchmarks.speed.kb_query``; see ``--help``). The Markdown table, the goals and the
+plot are in :mod:`benchmarks.speed.kb_query_report`.
 """
 
 from __future__ import annotations
 
-import argparse
 import gc
-import json
 import random
-import sys
 import time
 import tracemalloc
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
 
-import numpy as np
-from tqdm import tqdm
+import typer
 
+from benchmarks.common.cli import fail, names, publish, run_or_exit
 from benchmarks.common.machine import machine_info
-from kg.store import KnowledgeBase, MemoryStore
+from benchmarks.common.runs import default_out
 
-#: Goals of the embedded store (p50, microseconds) by the largest depth they apply to.
-MEMORY_GOALS_US: dict[int, float] = {3: 20.0, 5: 100.0}
-#: Goals of the Neo4j store over Bolt (milliseconds), up to this depth.
-NEO4J_GOAL_P50_MS = 2.0
-NEO4J_GOAL_P99_MS = 10.0
-NEO4J_GOAL_DEPTH = 5
-#: The embedded store should answer path queries this many times faster than the RDF store.
-RDF_GOAL_RATIO = 100.0
+if TYPE_CHECKING:
+    import numpy as np
+
+    from kg.store import KnowledgeBase
 
 
 @dataclass(frozen=True)
@@ -116,6 +112,8 @@ def time_queries(
     run: Callable[[PathQuery], Sequence[str]], queries: Sequence[PathQuery], repeats: int
 ) -> tuple[np.ndarray, float]:
     """Time each query ``repeats`` times; return per-run seconds and the mean result size."""
+    import numpy as np
+
     for query in queries[: min(len(queries), 20)]:  # warm caches and code paths
         run(query)
     times = np.empty(len(queries) * repeats)
@@ -140,6 +138,8 @@ def peak_memory_kib(
     run: Callable[[PathQuery], Sequence[str]], queries: Sequence[PathQuery]
 ) -> float:
     """Median peak Python-heap allocation of one query, in KiB (measured apart from timing)."""
+    import numpy as np
+
     peaks = []
     tracemalloc.start()
     try:
@@ -168,6 +168,9 @@ def benchmark_backend(
     kind: str = "path",
 ) -> list[DepthResult]:
     """Run every depth's workload of one query kind on one backend."""
+    import numpy as np
+    from tqdm import tqdm
+
     answer = KINDS[kind]
 
     def run(query: PathQuery) -> Sequence[str]:
@@ -206,6 +209,8 @@ def parse_depths(text: str) -> list[int]:
 
 def load_dataset(name: str, data: Path | None) -> KnowledgeBase:
     """Load the benchmark graph into an embedded store: ``skillkg`` (meta) or ``make-drink``."""
+    from kg.store import MemoryStore
+
     if name == "skillkg":
         from kg.datasets import load_skillkg
 
@@ -215,6 +220,18 @@ def load_dataset(name: str, data: Path | None) -> KnowledgeBase:
 
         return build_make_drink_kb(load_catalogue(None))
     raise ValueError(f"unknown dataset {name!r}; use skillkg or make-drink")
+
+
+def neo4j_available() -> tuple[bool, str]:
+    """Whether a Neo4j server answers with the configured settings, and why not."""
+    from kg.neo4j_server import check_bolt, connection_settings
+
+    try:
+        settings = connection_settings()
+        check_bolt(settings.uri, settings.user, settings.password, timeout_s=5.0)
+    except Exception as error:  # any failure means: no Neo4j here, and say why
+        return False, f"no Neo4j server answers ({' '.join(str(error).split())[:160]})"
+    return True, ""
 
 
 def _neo4j_backend(source: KnowledgeBase) -> KnowledgeBase:
@@ -288,144 +305,61 @@ def run_benchmark(
     return report
 
 
-def format_report(report: dict[str, object]) -> str:
-    """Render the report as a Markdown table with the goals."""
-    lines = [
-        f"KB path queries on {report['dataset']} ({report['entities']} entities, "
-        f"{report['triples']} triples), {report['queries_per_depth']} queries x "
-        f"{report['repeats']} runs per depth",
-        "",
-        "| backend | query | depth | p50 (µs) | p99 (µs) | mean (µs) | peak mem (KiB) | results |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
-    ]
-    for backend, rows in report["results"].items():  # type: ignore[union-attr]
-        for row in rows:
-            lines.append(
-                f"| {backend} | {row['kind']} | {row['depth']} | {row['p50_us']:.2f} | "
-                f"{row['p99_us']:.2f} | "
-                f"{row['mean_us']:.2f} | {row['peak_kib']:.2f} | {row['mean_results']:.1f} |"
-            )
-    memory = {
-        row["depth"]: row
-        for row in report["results"].get("memory", [])  # type: ignore[union-attr]
-        if row["kind"] == "path"
-    }
-    if memory:
-        lines.append("")
-        for limit, goal in MEMORY_GOALS_US.items():
-            worst = max((r["p50_us"] for d, r in memory.items() if d <= limit), default=None)
-            if worst is not None:
-                verdict = "met" if worst <= goal else "NOT met"
-                lines.append(
-                    f"goal memory p50 <= {goal:g} µs for path queries at <= {limit} hops: "
-                    f"worst {worst:.2f} µs ({verdict})"
-                )
-    lines += _backend_goals(report)
-    return "\n".join(lines)
+#: Datasets the benchmark can load (:func:`load_dataset`).
+DATASETS: tuple[str, ...] = ("skillkg", "make-drink")
 
 
-def _path_rows(report: dict[str, object], backend: str) -> dict[int, dict]:
-    rows = report["results"].get(backend, [])  # type: ignore[union-attr]
-    return {row["depth"]: row for row in rows if row["kind"] == "path"}
-
-
-def _backend_goals(report: dict[str, object]) -> list[str]:
-    """Goal lines for Neo4j (p50 <= 2 ms, p99 <= 10 ms at <= 5 hops) and the RDF ratio."""
-    lines = []
-    memory, neo4j = _path_rows(report, "memory"), _path_rows(report, "neo4j")
-    shallow = [row for depth, row in neo4j.items() if depth <= NEO4J_GOAL_DEPTH]
-    if shallow:
-        p50 = max(row["p50_us"] for row in shallow) / 1000
-        p99 = max(row["p99_us"] for row in shallow) / 1000
-        met = p50 <= NEO4J_GOAL_P50_MS and p99 <= NEO4J_GOAL_P99_MS
-        lines.append(
-            f"goal neo4j p50 <= {NEO4J_GOAL_P50_MS:g} ms and p99 <= {NEO4J_GOAL_P99_MS:g} ms "
-            f"at <= {NEO4J_GOAL_DEPTH} hops: worst p50 {p50:.2f} ms, worst p99 {p99:.2f} ms "
-            f"({'met' if met else 'NOT met'})"
-        )
-    for backend in ("rdf", "rdf-text"):
-        rdf = _path_rows(report, backend)
-        ratios = [rdf[d]["p50_us"] / memory[d]["p50_us"] for d in rdf if d in memory]
-        if ratios:
-            worst = min(ratios)
-            verdict = "met" if worst >= RDF_GOAL_RATIO else "NOT met"
-            lines.append(
-                f"goal memory >= {RDF_GOAL_RATIO:g}x faster than {backend} (p50, path queries): "
-                f"{worst:.0f}x to {max(ratios):.0f}x over the depths ({verdict})"
-            )
-    return lines
-
-
-def plot(report: dict[str, object], path: Path) -> None:
-    """Query time (p50, with p99 as a dotted line) and memory by depth, per backend and kind."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
-    for backend, rows in report["results"].items():  # type: ignore[union-attr]
-        for kind, style in (("path", "-"), ("reach", "--")):
-            mine = [r for r in rows if r["kind"] == kind]
-            if not mine:
-                continue
-            depths = [r["depth"] for r in mine]
-            line = left.plot(depths, [r["p50_us"] for r in mine], style, marker="o",
-                             label=f"{backend} {kind} p50")[0]  # fmt: skip
-            left.plot(depths, [r["p99_us"] for r in mine], ":", color=line.get_color())
-            right.plot(depths, [r["peak_kib"] for r in mine], style, marker="o",
-                       color=line.get_color(), label=f"{backend} {kind}")  # fmt: skip
-    left.set_yscale("log")
-    left.set_xlabel("query depth (hops)")
-    left.set_ylabel("time per query (µs, log)")
-    left.set_title(f"(a) query time, {report['dataset']}")
-    left.legend(fontsize=7)
-    right.set_xlabel("query depth (hops)")
-    right.set_ylabel("peak client memory per query (KiB)")
-    right.set_title("(b) memory")
-    right.legend(fontsize=7)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command-line entry point."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--backends", "--backend", default="memory", help="comma-separated")
-    parser.add_argument("--depths", default="1-6", help="e.g. 1-6 or 1,3,5")
-    parser.add_argument("--dataset", default="skillkg", choices=["skillkg", "make-drink"])
-    parser.add_argument("--data", type=Path, default=None, help="SkillKG data root")
-    parser.add_argument("--queries", type=int, default=1000, help="queries per depth")
-    parser.add_argument("--repeats", type=int, default=5, help="timed runs of each query")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--kinds", default="path,reach", help="query kinds: path, reach")
-    parser.add_argument("--out", type=Path, default=None, help="write the JSON report here")
-    args = parser.parse_args(argv)
+def _depths(text: str) -> list[int]:
     try:
-        report = run_benchmark(
-            dataset=args.dataset,
-            backends=[b.strip() for b in args.backends.split(",") if b.strip()],
-            depths=parse_depths(args.depths),
-            queries=args.queries,
-            repeats=args.repeats,
-            seed=args.seed,
-            data=args.data,
-            kinds=[k.strip() for k in args.kinds.split(",") if k.strip()],
+        return parse_depths(text)
+    except ValueError as error:
+        raise typer.BadParameter(f"{error} (e.g. 1-6 or 1,3,5)", param_hint="--depths") from None
+
+
+def command(
+    backends: Annotated[
+        str, typer.Option(help=f"Comma-separated: {', '.join(BACKENDS)}.")
+    ] = "memory",
+    depths: Annotated[str, typer.Option(help="Query depths, e.g. 1-6 or 1,3,5.")] = "1-6",
+    dataset: Annotated[str, typer.Option(help="skillkg (SkillKG-meta) or make-drink.")] = (
+        "skillkg"
+    ),
+    data: Annotated[Path | None, typer.Option(help="SkillKG data root.")] = None,
+    queries: Annotated[int, typer.Option(min=1, help="Queries per depth.")] = 1000,
+    repeats: Annotated[int, typer.Option(min=1, help="Timed runs of each query.")] = 5,
+    seed: Annotated[int, typer.Option(help="Seed of the drawn workload.")] = 0,
+    kinds: Annotated[str, typer.Option(help=f"Comma-separated: {', '.join(KINDS)}.")] = (
+        "path,reach"
+    ),
+    out: Annotated[
+        Path | None,
+        typer.Option(help="JSON report (.md, .png beside); default: a new run under runs/."),
+    ] = None,
+) -> None:
+    """Path-query time and memory by depth on each knowledge-base backend (Figure 5)."""
+    from benchmarks.speed.kb_query_report import format_report, plot
+
+    chosen = names(backends, "--backends", BACKENDS, "backend")
+    query_kinds = names(kinds, "--kinds", KINDS, "query kind")
+    if dataset not in DATASETS:
+        raise typer.BadParameter(
+            f"unknown dataset {dataset!r}; use {', '.join(DATASETS)}", param_hint="--dataset"
         )
-    except (ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    print(format_report(report))
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(report, indent=2) + "\n")
-        args.out.with_suffix(".md").write_text(format_report(report) + "\n")
-        plot(report, args.out.with_suffix(".png"))
-        print(f"wrote {args.out} and its .md and .png")
-    return 0
+    if "neo4j" in chosen:
+        ok, why = neo4j_available()
+        if not ok:
+            raise fail(f"{why}; start one with `skillkg kb neo4j start` or drop neo4j")
+    report = run_or_exit(
+        run_benchmark, dataset, chosen, _depths(depths), queries, repeats, seed, data,
+        kinds=query_kinds,
+    )  # fmt: skip
+    publish(
+        report,
+        default_out(out, "kb-query", "kb_query.json"),
+        format_report(report),
+        plot=lambda path: plot(report, path),
+    )
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    typer.run(command)

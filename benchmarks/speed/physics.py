@@ -13,23 +13,23 @@ Figures, all on one core (CPU time, so a shared machine inflates only the wall t
 * **Full executions**: wall and CPU time of one ground-truth execution per task type.
 
 Goals: >= :data:`GOAL_STEPS_PER_S` steps/s, planning median <= :data:`GOAL_PLAN_MS`,
-a full make-drink execution <= :data:`GOAL_MAKE_S` on one core. ``benchmarks.speed.env`` calls
-:func:`run_benchmark`; run it alone with ``python -m benchmarks.speed.physics``.
+a full make-drink execution <= :data:`GOAL_MAKE_S` on one core. :mod:`benchmarks.speed.env`
+calls :func:`run_benchmark`; run it alone with ``skillkg bench physics-speed`` (or
+``python -m benchmarks.speed.physics``).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Annotated
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import typer
 
-import numpy as np
+from benchmarks.common.cli import publish
+from benchmarks.common.runs import default_out
 
 GOAL_STEPS_PER_S = 10_000.0
 GOAL_PLAN_MS = 5.0
@@ -38,6 +38,8 @@ TASKS = {"Pour_Drink": "Pour_Coffee_e", "Stir_Drink": "Stir_Milk_a", "Make_Drink
 
 
 def _stats(values: Sequence[float], scale: float = 1.0) -> dict[str, float]:
+    import numpy as np
+
     array = np.asarray(values, dtype=float) * scale
     if array.size == 0:
         return {"n": 0, "median": float("nan"), "p90": float("nan")}
@@ -50,6 +52,7 @@ def _stats(values: Sequence[float], scale: float = 1.0) -> dict[str, float]:
 
 def time_stepping(task: str = "Make_Coffee_a", steps: int = 3000) -> dict[str, float]:
     """Raw ``mj_step`` rates on a task's world: at rest (asleep) and all awake."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
 
     from kg.makedrink import load_catalogue
@@ -74,6 +77,8 @@ def time_stepping(task: str = "Make_Coffee_a", steps: int = 3000) -> dict[str, f
 
 def time_ik_and_planning(seeds: Sequence[int] = (0, 1, 2)) -> dict[str, object]:
     """IK and planning queries of the primitives' grasp poses over seeded worlds."""
+    import numpy as np
+
     from kg.makedrink import load_catalogue
     from skillkg_env.sim.primitives_geometry import grasps
     from skillkg_env.sim.primitives_motion import PrimitiveError, Robot
@@ -212,20 +217,17 @@ def format_report(report: dict[str, object]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command-line entry point."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", type=Path, default=None, help="write the JSON report here")
-    args = parser.parse_args(argv)
-    report = run_benchmark(args.seed)
-    print(format_report(report))
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(report, indent=2) + "\n")
-        print(f"wrote {args.out}")
-    return 0
+def command(
+    seed: Annotated[int, typer.Option(help="Seed of the worlds of the full executions.")] = 0,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="JSON report (.md beside); default: a new run directory under runs/."),
+    ] = None,
+) -> None:
+    """The simulation's speed: mj_step rates, IK and planning times, full executions."""
+    report = run_benchmark(seed)
+    publish(report, default_out(out, "physics-speed", "physics_speed.json"), format_report(report))
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    typer.run(command)

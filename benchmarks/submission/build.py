@@ -1,10 +1,10 @@
-"""Result submissions: one agent's result on one benchmark, in a checked, comparable form.
+"""Building result submissions: one agent's result on one benchmark, in a comparable form.
 
 A submission (schema: ``benchmarks/schemas/submission.schema.json``) names the agent, its
 version, the git commit of the code it ran with, the seeds, the benchmark, the machine and the
 command, and gives the metrics as mean, sample std and per-seed values. Skill-transfer
-submissions also carry every episode (seed x template x trial), from which the accuracies are
-recomputed when validating, so a stated figure can not drift from the records.
+submissions also carry every episode (seed x template x trial), from which validation
+(:mod:`benchmarks.submission.validate`) recomputes the accuracies and re-judges each episode.
 
 Example:
     >>> from benchmarks.submission import make_submission, validate_submission
@@ -21,106 +21,14 @@ import subprocess
 import sys
 from collections.abc import Mapping, Sequence
 from datetime import UTC, datetime
-from functools import cache
-from importlib import metadata, resources
+from importlib import metadata
 from pathlib import Path
 
-import jsonschema
+from benchmarks.common.stats import spread
+from benchmarks.submission.checks import RANKING_KEYS, episode_accuracies
+from benchmarks.submission.validate import BENCHMARKS, SCHEMA_VERSION, validate_submission
 
-from benchmarks.submission.checks import (
-    RANKING_KEYS,
-    TOLERANCE,
-    check_link_prediction,
-    check_skill_transfer,
-    episode_accuracies,
-    spread,
-)
-
-__all__ = [
-    "BENCHMARKS",
-    "SCHEMA_VERSION",
-    "TOLERANCE",
-    "export",
-    "git_commit",
-    "load_schema",
-    "make_submission",
-    "submission_filename",
-    "validate_file",
-    "validate_submission",
-]
-
-SCHEMA_VERSION = 1
-#: Benchmarks a submission can be for.
-BENCHMARKS: tuple[str, ...] = ("link_prediction", "skill_transfer")
-
-
-@cache
-def _schema_text() -> str:
-    return resources.files("benchmarks").joinpath("schemas/submission.schema.json").read_text()
-
-
-def load_schema() -> dict[str, object]:
-    """Return the submission JSON schema (a fresh copy: mutating it changes nothing)."""
-    return json.loads(_schema_text())
-
-
-@cache
-def _validator() -> jsonschema.Draft202012Validator:
-    validator = jsonschema.Draft202012Validator
-    return validator(load_schema(), format_checker=validator.FORMAT_CHECKER)
-
-
-def _field(path: Sequence[object]) -> str:
-    text = ""
-    for part in path:
-        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
-    return text
-
-
-def _format_error(error: jsonschema.ValidationError) -> str:
-    where = _field(error.absolute_path)
-    if error.validator == "required":
-        missing = error.message.split("'")[1] if "'" in error.message else error.message
-        return f"{where + '.' if where else ''}{missing}: required field is missing"
-    return f"{where or 'submission'}: {error.message}"
-
-
-def validate_submission(obj: object) -> list[str]:
-    """Check a submission against the schema, then recompute what the schema cannot check.
-
-    Semantic checks: every ``per_seed`` has one value per seed; ``mean`` and ``std`` are the
-    mean and sample std (:func:`statistics.stdev`, 0 for one seed) of ``per_seed``; for skill
-    transfer, the episodes recompute the accuracies (sequence accuracy over templates per seed,
-    execution accuracy over templates x trials per seed), every seed covers the same templates
-    with the same trials, and no record is repeated. Figures agree within :data:`TOLERANCE`.
-
-    Args:
-        obj: A parsed submission (a dict from JSON).
-
-    Returns:
-        Problems, each naming the field (``metrics.mrr.std: ...``); empty when valid.
-    """
-    if not isinstance(obj, Mapping):
-        return [f"submission: expected a JSON object, got {type(obj).__name__}"]
-    errors = sorted({_format_error(error) for error in _validator().iter_errors(obj)})
-    if errors:
-        return errors
-    if obj["benchmark"] == "link_prediction":
-        return check_link_prediction(obj)
-    return check_skill_transfer(obj)
-
-
-def validate_file(path: Path) -> list[str]:
-    """Read a JSON submission and validate it; unreadable or malformed files are problems too."""
-    try:
-        obj = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        return ["file not found"]
-    except (OSError, UnicodeDecodeError) as error:
-        return [f"cannot read the file: {error}"]
-    except json.JSONDecodeError as error:
-        return [f"not valid JSON: {error}"]
-    return validate_submission(obj)
+__all__ = ["export", "git_commit", "make_submission", "submission_filename"]
 
 
 def git_commit(root: Path | None = None) -> tuple[str, bool]:
@@ -129,7 +37,7 @@ def git_commit(root: Path | None = None) -> tuple[str, bool]:
     Raises:
         ValueError: If ``root`` (default: this checkout) is not a git working tree.
     """
-    root = root or Path(__file__).resolve().parents[1]
+    root = root or Path(__file__).resolve().parents[2]
     try:
         sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
                              text=True, check=True, timeout=30).stdout.strip()  # fmt: skip
@@ -274,6 +182,8 @@ def make_submission(
     seeds = sorted({int(e["seed"]) for e in episodes})
     execution = str(report.get("execution", "none"))
     submission.update(seeds=seeds, execution=execution)
+    if report.get("env_id"):
+        submission["env_id"] = str(report["env_id"])
     if "tests" in report:
         submission["templates"] = list(report["tests"])  # type: ignore[call-overload]
     sequence, executed = episode_accuracies(episodes, seeds, execution != "none")

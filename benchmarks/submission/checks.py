@@ -16,12 +16,13 @@ from __future__ import annotations
 import statistics
 from collections.abc import Mapping, Sequence
 
+from benchmarks.common.stats import spread
+
 __all__ = [
     "TOLERANCE",
     "check_link_prediction",
     "check_skill_transfer",
     "episode_accuracies",
-    "spread",
 ]
 
 #: Largest accepted difference between a stated and a recomputed figure (relative above 1).
@@ -31,12 +32,6 @@ RANKING_KEYS: tuple[str, ...] = ("mrr", "hits_at_1", "hits_at_3", "hits_at_10", 
 
 def _close(stated: float, expected: float) -> bool:
     return abs(stated - expected) <= TOLERANCE * max(1.0, abs(expected))
-
-
-def spread(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and sample std (``statistics.stdev``; 0 for one value)."""
-    mean = statistics.fmean(values)
-    return mean, (statistics.stdev(values) if len(values) > 1 else 0.0)
 
 
 def _check_stat(

@@ -1,6 +1,6 @@
-"""The ``skillkg validate`` command: check result submissions against the schema.
+"""The ``skillkg validate`` command: check result submissions, re-judging their episodes.
 
-The lead mounts :func:`validate_command` in :mod:`benchmarks.cli` as ``skillkg validate``.
+:mod:`benchmarks.cli` mounts :func:`validate_command` as ``skillkg validate``.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from typing import Annotated
 
 import typer
 
-from benchmarks.submission import validate_file
+from benchmarks.submission.validate import check_file
 
 __all__ = ["expand_paths", "validate_command"]
 
@@ -28,21 +28,44 @@ def validate_command(
         list[Path],
         typer.Argument(help="Submission JSON files, or directories of them (their *.json)."),
     ],
+    resimulate: Annotated[
+        int,
+        typer.Option(
+            min=0, help="Physics episodes per submission to simulate again (a seeded sample)."
+        ),
+    ] = 0,
+    seed: Annotated[int, typer.Option(help="Seed of the re-simulated sample.")] = 0,
+    catalogue: Annotated[
+        Path | None,
+        typer.Option(help="The make-drink catalogue the benchmark ran on (default: packaged)."),
+    ] = None,
 ) -> None:
-    """Validate result submissions (schema and recomputed metrics); exit 1 on any problem."""
+    """Validate result submissions: schema, recomputed figures, every episode re-judged.
+
+    Exit code 1 when any submission has a problem (each one is named), 2 for bad options.
+    """
+    if catalogue is not None and not catalogue.is_file():
+        raise typer.BadParameter(f"{catalogue} is not a file", param_hint="--catalogue")
     files = expand_paths(paths)
     empty = [p for p in paths if p.is_dir() and not any(p.glob("*.json"))]
     failed = 0
     for directory in empty:
         typer.secho(f"{directory}: no *.json submission files in it", err=True, fg="red")
     for path in files:
-        problems = validate_file(path)
-        if problems:
+        verdict = check_file(path, resimulate=resimulate, seed=seed, catalogue=catalogue)
+        for note in verdict.notes:
+            typer.echo(f"{path}: note: {note}")
+        if verdict.problems:
             failed += 1
-            for problem in problems:
+            for problem in verdict.problems:
                 typer.secho(f"{path}: {problem}", err=True, fg="red")
-        else:
-            typer.echo(f"ok {path}")
+            continue
+        checked = []
+        if verdict.rejudged:
+            checked.append(f"{verdict.rejudged} episodes re-judged")
+        if verdict.resimulated:
+            checked.append(f"{verdict.resimulated} re-simulated")
+        typer.echo(f"ok {path}" + (f" ({', '.join(checked)})" if checked else ""))
     if failed or empty:
         typer.secho(
             f"{failed} of {len(files)} submission(s) invalid"

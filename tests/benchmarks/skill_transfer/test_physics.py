@@ -19,11 +19,8 @@ from benchmarks.skill_transfer.report import markdown_table, write_report
 
 
 @pytest.fixture(scope="module")
-def report() -> dict:
-    config = PhysicsConfig(
-        agents=("pattern",), seeds=1, trials=2, workers=1, tasks=("Stir_Milk_d",)
-    )
-    return run_physics(config, progress=lambda _: None)
+def report(physics_report: dict) -> dict:
+    return physics_report
 
 
 def test_every_agent_trial_is_a_physics_episode(report: dict) -> None:
@@ -33,7 +30,12 @@ def test_every_agent_trial_is_a_physics_episode(report: dict) -> None:
     for r in records:
         assert r["template"] == "Stir_Milk_d" and r["task_type"] == "Stir_Drink"
         assert r["sim_time_s"] > 1.0  # MuJoCo ran
-    assert report["timing"]["distinct_episodes"] <= report["timing"]["episodes"]
+    # 2 trials for the agent, 2 for the oracle, 2 scripted ground truths; an episode the agent
+    # and the oracle share (same task, action and reset seed) is played once
+    oracle = report["oracle"]["records"]
+    shared = {(r["action"], r["reset_seed"]) for r in records + oracle}
+    assert report["timing"]["episodes"] == 6
+    assert report["timing"]["distinct_episodes"] == len(shared) + 2
     assert report["oracle"]["sequence_accuracy"]["mean"] == 1.0
     assert report["scripted_ground_truth"]["records"][0]["sim_time_s"] > 1.0
 
@@ -77,5 +79,10 @@ def test_unknown_task_is_refused() -> None:
         run_physics(PhysicsConfig(agents=("pattern",), seeds=1, trials=1, tasks=("Nope",)))
 
 
-def test_the_oracle_is_not_an_agent_name() -> None:
-    assert ORACLE == "oracle"
+@pytest.mark.parametrize(
+    ("agents", "message"),
+    [((ORACLE,), "the benchmark's bound"), (("pattern", "pattern"), "named twice")],
+)
+def test_the_oracle_and_repeated_names_are_refused(agents: tuple, message: str) -> None:
+    with pytest.raises(ValueError, match=message):  # before any episode is chosen or played
+        run_physics(PhysicsConfig(agents=agents, seeds=1, trials=1, tasks=("Stir_Milk_d",)))

@@ -21,20 +21,27 @@ from benchmarks.submission import (
 )
 from benchmarks.submission.cli import validate_command
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 SHA = "0123456789abcdef0123456789abcdef01234567"
 MACHINE = {"platform": "Linux", "python": "3.11.7", "processor": "x86_64", "cpus": 2}
 TEMPLATES = ["Pour_Tea_e", "Stir_Milk_d", "Make_Coffee_c"]
+#: For each test template, the one prior whose transfer is its ground truth, and a wrong one
+#: (the validator judges every episode again, so the toy choices must be the real verdicts).
+RIGHT = {"Pour_Tea_e": "Pour_Soda_a", "Stir_Milk_d": "Stir_Milk_a", "Make_Coffee_c": "Make_Tea_a"}
+WRONG = {"Pour_Tea_e": "Pour_Tea_a", "Stir_Milk_d": "Stir_Tea_a", "Make_Coffee_c": "Make_Coffee_a"}
+TYPES = {"Pour_Tea_e": "Pour_Drink", "Stir_Milk_d": "Stir_Drink", "Make_Coffee_c": "Make_Drink"}
+
+
+def choice(template: str, correct: bool) -> str:
+    return (RIGHT if correct else WRONG)[template]
 
 
 def symbolic_report(seeds: int = 2) -> dict:
-    """A skill-transfer report shaped like run_symbolic's, without building the KB."""
+    """A skill-transfer report shaped like run_symbolic's, without running the agents."""
     choices = [
-        Choice(
-            "toy", seed, template, template.split("_")[0], f"{template[:-1]}a", (seed + i) % 2 == 0
-        )
+        Choice("toy", seed, t, TYPES[t], choice(t, (seed + i) % 2 == 0), (seed + i) % 2 == 0)
         for seed in range(seeds)
-        for i, template in enumerate(TEMPLATES)
+        for i, t in enumerate(TEMPLATES)
     ]
     return {
         "benchmark": "skill_transfer",
@@ -50,7 +57,7 @@ def physics_report(trials: int = 3) -> dict:
             "seed": seed,
             "template": template,
             "trial": trial,
-            "chosen": "Pour_Soda_a",
+            "chosen": choice(template, i == 0),
             "sequence_correct": i == 0,
             "execution_success": (i + trial + seed) % 3 == 0,
             "failure_reason": None if (i + trial + seed) % 3 == 0 else "grasp: slipped",
@@ -248,13 +255,13 @@ def test_episode_consistency() -> None:
 
 def test_trial_dependent_choices_and_physics_report_records() -> None:
     """Shaped like skill_transfer_physics: ``records``, accuracies over template x trial."""
-    from benchmarks.rl.common import aggregate
+    from benchmarks.common.stats import aggregate
 
     report = physics_report()
     records = report["agents"]["toy"].pop("episodes")
     for record in records:  # an RL-like agent: the choice depends on the trial
         record["sequence_correct"] = (record["trial"] + record["seed"]) % 2 == 0
-        record["chosen"] = f"Prior_{record['trial']}"
+        record["chosen"] = choice(record["template"], record["sequence_correct"])
         record["reset_seed"] = 1000 * record["trial"]
     per_seed = [[r for r in records if r["seed"] == s] for s in range(2)]
     report["agents"]["toy"] = {

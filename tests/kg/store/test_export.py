@@ -1,10 +1,8 @@
 from __future__ import annotations
 
-import numpy as np
-
 from kg.schema import RELATION_IDS
 from kg.store import KnowledgeBase
-from kg.store.export import entities_frame, to_hetero_pyg, to_pyg, triples_frame
+from kg.store.export import KTYPES, LAYERS, entities_frame, to_hetero_pyg, to_pyg, triples_frame
 from tests.kg.store.test_contract import ENTITIES, TRIPLES
 
 
@@ -36,7 +34,11 @@ def test_pyg(empty_kb: KnowledgeBase) -> None:
     }
     assert edges == {(t.head, t.relation, t.tail) for t in TRIPLES}
     assert data.edge_type.max().item() < len(RELATION_IDS)
-    assert names.index("cup.o") >= 0 and data.node_layer[names.index("cup.o")].item() == 0
+    assert sorted(names) == sorted(e.name for e in ENTITIES)  # every entity, once
+    for entity in ENTITIES:  # layer and knowledge type of every node, by its id
+        node = names.index(entity.name)
+        assert LAYERS[data.node_layer[node].item()] is entity.layer, entity.name
+        assert KTYPES[data.node_ktype[node].item()] is entity.ktype, entity.name
 
 
 def test_hetero(empty_kb: KnowledgeBase) -> None:
@@ -49,4 +51,6 @@ def test_hetero(empty_kb: KnowledgeBase) -> None:
     names = data["action"].node_names
     pairs = {(names[a], names[b]) for a, b in nxt.T.tolist()}
     assert pairs == {("pick_AAAAA1.a", "scoop_AAAAA2.a"), ("scoop_AAAAA2.a", "pour_AAAAA3.a")}
-    assert np.all(data["task"].node_ktype.numpy() >= 0)
+    tasks = {e.name: e.ktype for e in ENTITIES if e.layer.value == "task"}
+    ktypes = data["task"].node_ktype.tolist()  # by local id, beside node_names
+    assert dict(zip(data["task"].node_names, (KTYPES[k] for k in ktypes), strict=True)) == tasks

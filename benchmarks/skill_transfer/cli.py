@@ -1,0 +1,132 @@
+"""The ``skillkg bench skill-transfer`` command: symbolic or physical skill transfer.
+
+Every agent name is checked before any agent is fitted or trained: a registered name
+(:data:`agents.registry.AGENTS`), an import path ``package.module:Class``, or, with physics
+execution, an RL agent (``ppo``, ``dqn``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from benchmarks.common.cli import names, publish, run_or_exit
+from benchmarks.common.runs import default_out
+
+#: The RL agents (trained on the priors; physics execution only).
+RL_AGENTS: tuple[str, ...] = ("ppo", "dqn")
+#: Execution modes: ``none`` judges the sequences only; ``physics`` also runs them in MuJoCo.
+EXECUTIONS: tuple[str, ...] = ("none", "physics")
+
+
+def check_agents(agents: list[str], physics: bool, option: str = "--agents") -> None:
+    """Refuse an unknown agent name before any work.
+
+    Raises:
+        typer.BadParameter: Naming the agent and what is known (registered names, RL agents
+            with physics, ``package.module:Class``).
+    """
+    from agents.registry import AGENTS, load_agent_class
+
+    for name in agents:
+        if name in RL_AGENTS:
+            if not physics:
+                raise typer.BadParameter(
+                    f"{name!r} is an RL agent: it needs --execution physics", param_hint=option
+                )
+        elif ":" in name:
+            try:
+                load_agent_class(name)
+            except ValueError as error:
+                raise typer.BadParameter(str(error), param_hint=option) from None
+        elif name not in AGENTS:
+            known = [*sorted(AGENTS), *(RL_AGENTS if physics else ())]
+            raise typer.BadParameter(
+                f"unknown agent {name!r}; use {', '.join(known)}, or an agent class as "
+                "'package.module:ClassName'",
+                param_hint=option,
+            )
+
+
+def command(
+    agents: Annotated[
+        str,
+        typer.Option(help="Comma-separated agent names (registry names, ppo, dqn, module:Class)."),
+    ] = "pattern,distmult,transe,line-bfs,rgcn",
+    seeds: Annotated[int, typer.Option(min=1, help="Seeds per agent.")] = 3,
+    execution: Annotated[str, typer.Option(help="none (sequences only) or physics.")] = "none",
+    trials: Annotated[int, typer.Option(min=1, help="Physics trials per test template.")] = 5,
+    workers: Annotated[int, typer.Option(min=1, help="Processes for the physics episodes.")] = 2,
+    tasks: Annotated[
+        str | None, typer.Option(help="Only these test templates (comma-separated; physics).")
+    ] = None,
+    rl_timesteps: Annotated[
+        int, typer.Option(min=1, help="Training steps of the RL agents (physics).")
+    ] = 3072,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            help="JSON report (.md, with physics .csv and .png, beside); default: a new run "
+            "directory under runs/."
+        ),
+    ] = None,
+) -> None:
+    """Choose a prior for every make-drink test template; judge the sequence (and execute it)."""
+    if execution not in EXECUTIONS:
+        raise typer.BadParameter(
+            f"unknown execution {execution!r}; use none or physics", param_hint="--execution"
+        )
+    physics = execution == "physics"
+    chosen = names(agents, "--agents", what="agent")
+    check_agents(chosen, physics)
+    if tasks is not None and not physics:
+        raise typer.BadParameter("only with --execution physics", param_hint="--tasks")
+    if physics:
+        _physics(chosen, seeds, trials, workers, tasks, rl_timesteps, out)
+        return
+    from agents.registry import make_agent
+    from benchmarks.skill_transfer.symbolic import markdown_table, run_symbolic
+
+    report = run_or_exit(
+        run_symbolic,
+        lambda name, seed: make_agent(name, seed=seed),
+        chosen,
+        seeds,
+        progress=typer.echo,
+    )
+    publish(report, default_out(out, "skill-transfer", "symbolic.json"), markdown_table(report))
+
+
+def _physics(
+    agents: list[str],
+    seeds: int,
+    trials: int,
+    workers: int,
+    tasks: str | None,
+    rl_timesteps: int,
+    out: Path | None,
+) -> None:
+    from benchmarks.skill_transfer.physics import PhysicsConfig, run_physics
+    from benchmarks.skill_transfer.report import markdown_table, write_report
+
+    test_tasks = tuple(names(tasks, "--tasks", what="test template")) if tasks else None
+    out = default_out(out, "skill-transfer", "physics.json")
+    config = PhysicsConfig(
+        agents=tuple(agents),
+        seeds=seeds,
+        trials=trials,
+        workers=workers,
+        tasks=test_tasks,
+        rl_timesteps=rl_timesteps,
+        out_dir=out.parent / "rl",
+    )
+    report = run_or_exit(run_physics, config, progress=typer.echo)
+    typer.echo(markdown_table(report))
+    for path in write_report(report, out):
+        typer.echo(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    typer.run(command)
