@@ -1,14 +1,13 @@
 # SkillKG-Gym: the two quick-start targets and a few helpers.
 #
-# `.venv` is a link to a virtual environment kept outside the clone, in
-# $(SKILLKG_CACHE)/venvs/<hash of constraints.txt>, so a fresh clone (as in CI) reuses an
-# environment already built for the same pins; only the editable install of this clone is
-# redone, which also adds any dependency pyproject.toml gained since (a few seconds).
+# `make venv` builds this clone's `.venv` (.ci/make_venv.py): the dependencies live once per
+# set of pins in $(SKILLKG_CACHE)/deps/<key> and are shared by every clone (the first clone
+# with new pins installs them, minutes; the next one starts in seconds), while each clone's
+# `.venv` has its own interpreter, console scripts and editable install, so it always runs
+# that clone's code, even beside another clone or CI.
 
 PYTHON ?= python3
 SKILLKG_CACHE ?= $(HOME)/.cache/skillkg-gym
-PIN_HASH := $(shell sha256sum constraints.txt | cut -c1-16)
-VENV_DIR := $(SKILLKG_CACHE)/venvs/$(PIN_HASH)
 VENV := .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
@@ -18,22 +17,12 @@ export PYOPENGL_PLATFORM ?= egl
 .PHONY: venv leaderboard test lint format clean-venv
 
 venv:
-	@if [ ! -f "$(VENV_DIR)/.complete" ]; then \
-		echo "==> creating the environment in $(VENV_DIR) (first time for these pins)"; \
-		rm -rf "$(VENV_DIR)" && mkdir -p "$(dir $(VENV_DIR))" && \
-		$(PYTHON) -m venv "$(VENV_DIR)" && \
-		"$(VENV_DIR)/bin/pip" install --quiet --upgrade pip wheel setuptools && \
-		"$(VENV_DIR)/bin/pip" install --quiet -c constraints.txt -e ".[dev]" && \
-		touch "$(VENV_DIR)/.complete"; \
-	fi
-	@if [ "$$(readlink $(VENV) 2>/dev/null)" != "$(VENV_DIR)" ]; then \
-		rm -rf $(VENV) && ln -s "$(VENV_DIR)" $(VENV); \
-	fi
-	@$(BIN)/pip install --quiet --no-build-isolation -c constraints.txt -e ".[dev]" \
-		>"$(VENV_DIR)/editable.log" 2>&1 || { cat "$(VENV_DIR)/editable.log"; exit 1; }
+	@$(PYTHON) .ci/make_venv.py --cache "$(SKILLKG_CACHE)" --venv $(VENV)
 
+# The full leaderboard, written into the committed reference results (results/); a quick
+# or partial run (skillkg leaderboard --quick / --stages) writes a run directory under runs/.
 leaderboard: venv
-	$(BIN)/skillkg leaderboard
+	$(BIN)/skillkg leaderboard --update-results
 
 # The tests marked `neo4j` / `sparql` need the Neo4j and SPARQL test servers: `make test`
 # starts each when none is running (and stops it again afterwards); .ci/run starts and stops
@@ -62,5 +51,6 @@ format: venv
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
+# This clone's environment only; the shared dependencies stay in $(SKILLKG_CACHE)/deps.
 clean-venv:
-	rm -rf $(VENV) "$(VENV_DIR)"
+	rm -rf $(VENV)

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated
 
@@ -34,7 +34,10 @@ from benchmarks.common.runs import default_out
 GOAL_STEPS_PER_S = 10_000.0
 GOAL_PLAN_MS = 5.0
 GOAL_MAKE_S = 5.0
+#: The task of each task type whose ground truth is timed (and whose worlds IK is timed on).
 TASKS = {"Pour_Drink": "Pour_Coffee_e", "Stir_Drink": "Stir_Milk_a", "Make_Drink": "Make_Coffee_a"}
+#: ``--quick``: the make-drink task alone, one IK world, a short stepping run.
+QUICK = {"tasks": {"Make_Drink": "Make_Coffee_a"}, "ik_seeds": (0,), "steps": 500}
 
 
 def _stats(values: Sequence[float], scale: float = 1.0) -> dict[str, float]:
@@ -75,7 +78,9 @@ def time_stepping(task: str = "Make_Coffee_a", steps: int = 3000) -> dict[str, f
     return out
 
 
-def time_ik_and_planning(seeds: Sequence[int] = (0, 1, 2)) -> dict[str, object]:
+def time_ik_and_planning(
+    seeds: Sequence[int] = (0, 1, 2), tasks: Mapping[str, str] = TASKS
+) -> dict[str, object]:
     """IK and planning queries of the primitives' grasp poses over seeded worlds."""
     import numpy as np
 
@@ -86,7 +91,7 @@ def time_ik_and_planning(seeds: Sequence[int] = (0, 1, 2)) -> dict[str, object]:
 
     catalogue = load_catalogue()
     ik_times, ik_ok, plan_times, plan_ok, random = [], [], [], [], 0
-    for task in TASKS.values():
+    for task in tasks.values():
         for seed in seeds:
             world = build_world(catalogue, task, seed=seed)
             robot = Robot(world)
@@ -120,7 +125,9 @@ def time_ik_and_planning(seeds: Sequence[int] = (0, 1, 2)) -> dict[str, object]:
     }
 
 
-def time_executions(seed: int = 0) -> dict[str, dict[str, object]]:
+def time_executions(
+    seed: int = 0, tasks: Mapping[str, str] = TASKS
+) -> dict[str, dict[str, object]]:
     """One ground-truth execution per task type: wall and CPU time, steps/s inside it."""
     from kg.makedrink import ground_truth, load_catalogue
     from skillkg_env.execution import ExecutorContext
@@ -129,7 +136,7 @@ def time_executions(seed: int = 0) -> dict[str, dict[str, object]]:
     catalogue = load_catalogue()
     executor = PhysicsExecutor(ExecutorContext(catalogue, None))
     out = {}
-    for task_type, task in TASKS.items():
+    for task_type, task in tasks.items():
         cpu = time.process_time()
         result = executor.execute(task, ground_truth(catalogue, task), seed=seed)
         cpu = time.process_time() - cpu
@@ -147,17 +154,30 @@ def time_executions(seed: int = 0) -> dict[str, dict[str, object]]:
     return out
 
 
-def run_benchmark(seed: int = 0) -> dict[str, object]:
-    """Every figure of the module docstring."""
+def run_benchmark(
+    seed: int = 0,
+    tasks: Mapping[str, str] = TASKS,
+    ik_seeds: Sequence[int] = (0, 1, 2),
+    steps: int = 3000,
+) -> dict[str, object]:
+    """Every figure of the module docstring.
+
+    Args:
+        seed: Seed of the worlds of the full executions.
+        tasks: Task type -> the task whose ground truth runs (IK is timed on their worlds).
+        ik_seeds: Seeds of the worlds IK and planning are timed on.
+        steps: ``mj_step`` calls per stepping rate.
+    """
     from benchmarks.common.machine import machine_info
 
-    executions = time_executions(seed)
-    make = executions["Make_Drink"]
-    planning = time_ik_and_planning()
-    stepping = time_stepping()
+    executions = time_executions(seed, tasks)
+    make = executions.get("Make_Drink")
+    planning = time_ik_and_planning(ik_seeds, tasks)
+    stepping = time_stepping(steps=steps)
     return {
         "benchmark": "physics_speed",
         "machine": machine_info(),
+        "workload": {"tasks": dict(tasks), "ik_seeds": list(ik_seeds), "steps": steps},
         "stepping": stepping,
         "ik_and_planning": planning,
         "executions": executions,
@@ -173,8 +193,8 @@ def run_benchmark(seed: int = 0) -> dict[str, object]:
             )
             >= GOAL_STEPS_PER_S,
             "planning_median": planning["planning_ms"]["median"] <= GOAL_PLAN_MS,
-            "make_drink_cpu": make["cpu_time_s"] <= GOAL_MAKE_S,
-            "make_drink_wall": make["wall_time_s"] <= GOAL_MAKE_S,
+            "make_drink_cpu": None if make is None else make["cpu_time_s"] <= GOAL_MAKE_S,
+            "make_drink_wall": None if make is None else make["wall_time_s"] <= GOAL_MAKE_S,
         },
     }
 
@@ -185,8 +205,8 @@ def format_report(report: dict[str, object]) -> str:
     planning = report["ik_and_planning"]
     met = report["goals_met"]
 
-    def mark(ok: bool) -> str:
-        return "met" if ok else "NOT met"
+    def mark(ok: bool | None) -> str:
+        return "not measured" if ok is None else "met" if ok else "NOT met"
 
     lines = [
         "| figure | value | goal |",
@@ -219,13 +239,16 @@ def format_report(report: dict[str, object]) -> str:
 
 def command(
     seed: Annotated[int, typer.Option(help="Seed of the worlds of the full executions.")] = 0,
+    quick: Annotated[
+        bool, typer.Option(help="Make-drink only, one IK world, 500 steps (a smoke test).")
+    ] = False,
     out: Annotated[
         Path | None,
         typer.Option(help="JSON report (.md beside); default: a new run directory under runs/."),
     ] = None,
 ) -> None:
     """The simulation's speed: mj_step rates, IK and planning times, full executions."""
-    report = run_benchmark(seed)
+    report = run_benchmark(seed, **QUICK) if quick else run_benchmark(seed)  # type: ignore[arg-type]
     publish(report, default_out(out, "physics-speed", "physics_speed.json"), format_report(report))
 
 

@@ -7,6 +7,8 @@ import pytest
 from typer.testing import CliRunner
 
 from benchmarks.cli import app
+from benchmarks.common.runs import reference_results
+from benchmarks.leaderboard.board import resolve_out
 from benchmarks.submission import validate_file
 
 runner = CliRunner()
@@ -19,11 +21,11 @@ def test_help_lists_commands() -> None:
         assert command in result.output
 
 
+@pytest.mark.timeout(1200)  # every stage, small: about 4 min alone on 2 cores
 def test_quick_leaderboard(skillkg_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "results"
-    result = runner.invoke(
-        app, ["leaderboard", "--quick", "--out", str(out), "--data", str(skillkg_root)]
-    )
+    args = ["--quick", "--out", str(out), "--data", str(skillkg_root), "--resimulate", "1"]
+    result = runner.invoke(app, ["leaderboard", *args])
     assert result.exit_code == 0, result.output
     page = (out / "LEADERBOARD.md").read_text()
     assert "| make-drink knowledge | done |" in page
@@ -48,6 +50,11 @@ def test_quick_leaderboard(skillkg_root: Path, tmp_path: Path) -> None:
         assert stages["skill transfer (physics)"]["data"][name]["execution_accuracy"][
             "mean"
         ] == pytest.approx(accuracy)
+    validation = stages["skill transfer (physics)"]["data"]["validation"]
+    assert validation["problems"] == [] and len(validation["files"]) == 3
+    assert validation["rejudged"] == 9  # every episode of the three agents judged again
+    assert validation["resimulated"] == 3  # one per submission (--resimulate 1)
+    assert "3 submission(s) valid (9 episodes re-judged, 3 re-simulated)" in page
     submissions = sorted((out / "submissions").glob("*.json"))
     assert len(submissions) >= 3
     for path in submissions:
@@ -76,4 +83,40 @@ def test_leaderboard_without_skillkg_skips_it(
 def test_unknown_stage_is_refused(tmp_path: Path) -> None:
     result = runner.invoke(app, ["leaderboard", "--out", str(tmp_path), "--stages", "nope"])
     assert result.exit_code == 2
-    assert "unknown stage" in result.output and "skill-transfer" in result.output
+    text = " ".join(result.output.replace("│", " ").split())
+    assert "unknown stage 'nope'; use make-drink" in text and "skill-transfer" in text
+
+
+def _reference_state() -> dict[str, bytes]:
+    return {str(p): p.read_bytes() for p in sorted(reference_results().rglob("*")) if p.is_file()}
+
+
+def test_a_quick_or_partial_run_never_writes_the_reference(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("SKILLKG_RUNS", str(tmp_path / "runs"))
+    before = _reference_state()
+    result = runner.invoke(app, ["leaderboard", "--quick", "--stages", "make-drink"])
+    assert result.exit_code == 0, result.output
+    (run,) = (tmp_path / "runs").iterdir()  # a run directory of its own
+    assert run.name.endswith("-leaderboard")
+    assert "| make-drink knowledge | done |" in (run / "LEADERBOARD.md").read_text()
+    refused = {
+        "--quick --update-results": "only a full run updates the reference results",
+        "--stages make-drink --update-results": "drop --stages",
+        f"--quick --out {reference_results()}": "holds the committed reference results",
+        f"--stages make-drink --out {reference_results() / 'rl'}": "--update-results",
+        f"--update-results --out {tmp_path / 'elsewhere'}": "--update-results writes",
+    }
+    for args, message in refused.items():
+        result = runner.invoke(app, ["leaderboard", *args.split()])
+        assert result.exit_code == 2, (args, result.output)
+        assert message in " ".join(result.output.replace("│", " ").split()), args
+    assert _reference_state() == before  # not one byte of results/ changed
+
+
+def test_only_a_full_run_asked_to_updates_the_reference(tmp_path: Path) -> None:
+    assert resolve_out(None, True, False, ()) == reference_results()
+    assert resolve_out(reference_results(), True, False, ()) == reference_results()
+    assert resolve_out(tmp_path, False, False, ()) == tmp_path
+    assert resolve_out(tmp_path, False, True, ("rl",)) == tmp_path

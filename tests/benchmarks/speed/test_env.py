@@ -3,22 +3,29 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from benchmarks import env_speed
+from typer.testing import CliRunner
+
+from benchmarks.cli import app
+from benchmarks.speed import env as env_speed
+
+runner = CliRunner()
 
 
 def test_every_registered_id_is_timed(tmp_path: Path) -> None:
     out = tmp_path / "env_speed.json"
-    assert env_speed.main(["--episodes", "20", "--no-physics", "--out", str(out)]) == 0
+    args = ["bench", "env-speed", "--episodes", "20", "--no-physics", "--out", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
     report = json.loads(out.read_text())
     assert set(report["symbolic"]) == set(env_speed.registered_ids())
     assert {"SkillKG/AllTasks-v0", "SkillKG/MakeDrinkPrimitives-v0"} <= set(report["symbolic"])
-    for row in report["symbolic"].values():
-        assert row["episodes"] >= 1 and row["steps"] >= row["episodes"]
-        assert row["episodes_per_s"] > 0
-
-
-def test_bad_arguments() -> None:
-    assert env_speed.main(["--episodes", "0"]) == 2
+    for env_id, row in report["symbolic"].items():
+        assert row["episodes"] == (1 if "Primitives" in env_id else 20)  # primitives: /20
+        assert row["steps"] >= row["episodes"]
+        assert row["episodes_per_s"] == row["episodes"] / row["seconds"]
+    assert report["physics"] == "skipped (--no-physics)"
+    assert "| SkillKG/AllTasks-v0 | symbolic |" in out.with_suffix(".md").read_text()
+    assert f"wrote {out}" in result.output
 
 
 def test_a_physics_episode_is_timed_through_gym_make() -> None:

@@ -4,10 +4,14 @@ import json
 from pathlib import Path
 
 import pytest
+from typer.testing import CliRunner
 
-from benchmarks import kb_query
+from benchmarks.cli import app
+from benchmarks.speed import kb_query
 from kg.datasets import load_skillkg
 from kg.store import MemoryStore
+
+runner = CliRunner()
 
 
 @pytest.fixture(scope="module")
@@ -27,8 +31,8 @@ def test_sampled_queries_exist_and_repeat(meta_kb: MemoryStore) -> None:
 def test_benchmark_report(skillkg_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "kb_query.json"
     args = ["--depths", "1-3", "--queries", "30", "--repeats", "2", "--data", str(skillkg_root)]
-    code = kb_query.main([*args, "--out", str(out)])
-    assert code == 0
+    result = runner.invoke(app, ["bench", "kb-query", *args, "--out", str(out)])
+    assert result.exit_code == 0, result.output
     report = json.loads(out.read_text())
     assert out.with_suffix(".png").stat().st_size > 0
     assert "| memory | path | 1 |" in out.with_suffix(".md").read_text()
@@ -42,11 +46,24 @@ def test_benchmark_report(skillkg_root: Path, tmp_path: Path) -> None:
     assert report["entities"] == 3064 and report["triples"] == 13148
 
 
-def test_bad_arguments(capsys: pytest.CaptureFixture[str]) -> None:
-    assert kb_query.main(["--backends", "oracle-db", "--queries", "1"]) == 2
-    assert "unknown backend" in capsys.readouterr().err
-    assert kb_query.main(["--kinds", "teleport", "--queries", "1"]) == 2
-    assert "unknown query kind" in capsys.readouterr().err
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--backends", "oracle-db"], "unknown backend 'oracle-db'; use memory, neo4j, rdf"),
+        (["--kinds", "teleport"], "unknown query kind 'teleport'; use path, reach"),
+        (["--depths", "0-2"], "depths must be positive integers"),
+        (["--depths", "one"], "--depths"),
+        (["--dataset", "wikidata"], "unknown dataset 'wikidata'"),
+        (["--queries", "0"], "--queries"),
+    ],
+)
+def test_bad_arguments(args: list[str], message: str) -> None:
+    result = runner.invoke(app, ["bench", "kb-query", *args])
+    assert result.exit_code == 2
+    assert message in " ".join(result.output.replace("│", " ").split())
+
+
+def test_depths_are_parsed() -> None:
     with pytest.raises(ValueError, match="positive"):
         kb_query.parse_depths("0-2")
     assert kb_query.parse_depths("1-3,6") == [1, 2, 3, 6]
