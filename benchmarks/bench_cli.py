@@ -16,6 +16,7 @@ import typer
 from benchmarks import alignment, evaluator_speed
 from benchmarks.common.cli import names as _names
 from benchmarks.common.cli import run_or_exit as _run
+from benchmarks.common.runs import default_out
 from benchmarks.rl import cli as rl_cli
 from benchmarks.skill_transfer import cli as skill_transfer_cli
 from benchmarks.skill_transfer import oracle_execution
@@ -47,9 +48,10 @@ def link_prediction(
     make_drink: Annotated[
         bool, typer.Option("--make-drink", help="Use the make-drink KB's triples.")
     ] = False,
-    out: Annotated[Path, typer.Option(help="JSON report (a .md table and .png plot beside).")] = (
-        Path("results/link_prediction.json")
-    ),
+    out: Annotated[
+        Path | None,
+        typer.Option(help="JSON report (.md, .png beside); default: a new run under runs/."),
+    ] = None,
 ) -> None:
     """Train each agent per seed, select on valid MRR, report filtered test metrics."""
     from benchmarks.link_prediction import markdown_table, run_benchmark, write_report
@@ -57,5 +59,5 @@ def link_prediction(
     names = _names(agents, "--agents")
     report = _run(run_benchmark, split, names, seeds, data, make_drink, progress=typer.echo)
     typer.echo(markdown_table(report))
-    for path in write_report(report, out):
+    for path in write_report(report, default_out(out, "link-prediction", "link_prediction.json")):
         typer.echo(f"wrote {path}")

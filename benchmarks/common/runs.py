@@ -8,9 +8,8 @@ therefore write, unless given ``--out``, into a new directory under ``runs/`` (g
 run, what ``make leaderboard`` does) writes into ``results/``.
 
 Example:
-    >>> import os, tempfile
-    >>> os.environ["SKILLKG_RUNS"] = tempfile.mkdtemp()
-    >>> new_run_dir("env-speed").name[-10:]
+    >>> import tempfile
+    >>> new_run_dir("env-speed", Path(tempfile.mkdtemp())).name[-10:]
     '-env-speed'
 """
 
