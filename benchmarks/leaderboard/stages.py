@@ -147,7 +147,7 @@ def stage_env_speed(options: Options) -> StageResult:
     from benchmarks.common.report import write_json
     from benchmarks.speed.env import format_report, run_benchmark
 
-    report = run_benchmark(episodes=200 if options.quick else 2000)
+    report = run_benchmark(episodes=200 if options.quick else 2000, quick_physics=options.quick)
     rows = report["symbolic"]  # type: ignore[index]
     line = ", ".join(f"{k.split('/')[1]} {v['episodes_per_s']:.0f} ep/s" for k, v in rows.items())
     physics = report["physics"]

@@ -87,8 +87,18 @@ def time_physics_episode(env_id: str, seed: int = 0) -> dict[str, object]:
     return row
 
 
-def run_benchmark(episodes: int = 2000, seed: int = 0, physics: bool = True) -> dict[str, object]:
-    """Time every registered id in symbolic mode (and the physics figures)."""
+def run_benchmark(
+    episodes: int = 2000, seed: int = 0, physics: bool = True, quick_physics: bool = False
+) -> dict[str, object]:
+    """Time every registered id in symbolic mode (and the physics figures).
+
+    Args:
+        episodes: Symbolic episodes per template environment (primitives: a twentieth).
+        seed: Seed of the episodes, actions and worlds.
+        physics: Also time physics episodes and the simulation.
+        quick_physics: The simulation's figures on a small workload
+            (:data:`benchmarks.speed.physics.QUICK`).
+    """
     import torch
 
     torch.set_num_threads(1)
@@ -102,17 +112,17 @@ def run_benchmark(episodes: int = 2000, seed: int = 0, physics: bool = True) -> 
         "machine": machine_info(),
         "goal_episodes_per_s": SYMBOLIC_GOAL_EPS,
         "symbolic": results,
-        "physics": _physics(seed) if physics else "skipped (--no-physics)",
+        "physics": _physics(seed, quick_physics) if physics else "skipped (--no-physics)",
     }
 
 
-def _physics(seed: int) -> dict[str, object]:
-    from benchmarks import physics_speed
+def _physics(seed: int, quick: bool) -> dict[str, object]:
+    from benchmarks.speed import physics as physics_speed
 
     template_ids = [i for i in registered_ids() if "Primitives" not in i and "AllTasks" not in i]
     return {
         "episodes": {env_id: time_physics_episode(env_id, seed) for env_id in template_ids},
-        "simulation": physics_speed.run_benchmark(seed),
+        "simulation": physics_speed.run_benchmark(seed, **(physics_speed.QUICK if quick else {})),
     }
 
 
