@@ -16,8 +16,8 @@ from benchmarks.cli import app
 runner = CliRunner()
 
 COMMANDS = (
-    "env-speed", "evaluator-speed", "kb-query", "link-prediction", "oracle", "physics-speed",
-    "rl", "skill-transfer",
+    "alignment", "env-speed", "evaluator-speed", "kb-query", "link-prediction", "oracle",
+    "physics-speed", "rl", "skill-transfer",
 )  # fmt: skip
 
 
@@ -40,6 +40,7 @@ def test_help(command: str) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
+        (["alignment", "--seeds", "0"], "Invalid value for '--seeds'"),
         (["env-speed", "--episodes", "0"], "Invalid value for '--episodes'"),
         (["evaluator-speed", "--repeats", "0"], "Invalid value for '--repeats'"),
         (["kb-query", "--backends", "memory,bogus"], "unknown backend 'bogus'"),
