@@ -1,0 +1,169 @@
+"""The leaderboard: every benchmark of the project in one run (``skillkg leaderboard``).
+
+A run writes ``LEADERBOARD.md``, ``leaderboard.json`` and ``leaderboard.csv`` and every
+stage's files (:mod:`benchmarks.leaderboard.stages`) into one directory: by default a new run
+directory under ``runs/`` (:mod:`benchmarks.common.runs`), or ``--out DIR``. Only a full run
+asked to (``--update-results``, what ``make leaderboard`` does) writes the committed reference
+results in ``results/``; a quick run, a ``--stages`` subset or an ``--out`` inside ``results/``
+is refused there, so a smoke test can never overwrite the reference.
+
+The submissions a run writes are validated as they are written (every episode re-judged, a
+seeded sample of physics episodes simulated again); any problem is listed on the page and
+the command exits with code 1.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from tqdm import tqdm
+
+from benchmarks.common.cli import fail, names
+from benchmarks.common.machine import machine_info
+from benchmarks.common.report import write_json
+from benchmarks.common.runs import is_reference, new_run_dir, reference_results
+from benchmarks.leaderboard.stages import STAGES, Options, StageResult
+
+
+def run_leaderboard(options: Options, console: Console | None = None) -> list[StageResult]:
+    """Run every stage and write ``LEADERBOARD.md`` and ``leaderboard.json`` under ``out``."""
+    console = console or Console()
+    results = []
+    stages = [STAGES[name] for name in options.stages or STAGES]
+    options.out.mkdir(parents=True, exist_ok=True)
+    for stage in tqdm(stages, desc="leaderboard", unit="stage"):
+        begin = time.perf_counter()
+        result = stage(options)
+        result.seconds = time.perf_counter() - begin
+        results.append(result)
+    (options.out / "LEADERBOARD.md").write_text(render_markdown(results, options))
+    payload = {
+        "quick": options.quick,
+        "seconds": round(sum(r.seconds for r in results), 1),
+        "workers": options.workers,
+        "machine": machine_info(),
+        "stages": [
+            {
+                "name": r.name,
+                "status": r.status,
+                "seconds": r.seconds,
+                "data": r.data,
+                "problems": r.problems,
+            }
+            for r in results
+        ],
+    }
+    write_json(payload, options.out / "leaderboard.json")
+    with (options.out / "leaderboard.csv").open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["stage", "status", "summary", "seconds"])
+        writer.writerows([r.name, r.status, r.summary, round(r.seconds, 1)] for r in results)
+    console.print(summary_table(results))
+    console.print(f"wrote {options.out / 'LEADERBOARD.md'} and {options.out / 'leaderboard.json'}")
+    return results
+
+
+def render_markdown(results: list[StageResult], options: Options) -> str:
+    """The leaderboard page."""
+    lines = ["# SkillKG-Gym leaderboard", ""]
+    if options.quick:
+        lines += ["_Quick run (smaller workloads): figures are indicative._", ""]
+    lines += ["| stage | status | summary | time (s) |", "|---|---|---|---:|"]
+    lines += [f"| {r.name} | {r.status} | {r.summary} | {r.seconds:.1f} |" for r in results]
+    total = sum(r.seconds for r in results)
+    lines += ["", f"Total: {total / 60:.1f} min wall with {options.workers} worker(s).", ""]
+    lines += [r.markdown for r in results if r.markdown]
+    return "\n".join(lines) + "\n"
+
+
+def summary_table(results: list[StageResult]) -> Table:
+    """The terminal summary."""
+    table = Table(title="SkillKG-Gym leaderboard")
+    for column in ("stage", "status", "summary", "time (s)"):
+        table.add_column(column)
+    for r in results:
+        table.add_row(r.name, r.status, r.summary, f"{r.seconds:.1f}")
+    return table
+
+
+def resolve_out(
+    out: Path | None, update_results: bool, quick: bool, stages: tuple[str, ...]
+) -> Path:
+    """The directory a run writes: ``results/`` (full runs asked to), ``out``, or a new run.
+
+    Raises:
+        typer.BadParameter: If a quick or partial run, or a run not asked to update the
+            reference, would write into ``results/``, or ``--update-results`` is combined with
+            ``--out``.
+    """
+    if update_results:
+        if quick or stages:
+            what = "--quick" if quick else "--stages"
+            raise typer.BadParameter(
+                f"only a full run updates the reference results; drop {what}, or drop "
+                "--update-results to write a run directory under runs/",
+                param_hint="--update-results",
+            )
+        if out is not None and not is_reference(out):
+            raise typer.BadParameter(
+                f"--update-results writes {reference_results()}; drop --out {out}",
+                param_hint="--out",
+            )
+        return reference_results()
+    if out is not None and is_reference(out):
+        raise typer.BadParameter(
+            f"{out} holds the committed reference results; a run writes them only with "
+            "--update-results (a full run: make leaderboard); drop --out to write a run "
+            "directory under runs/, or give another directory",
+            param_hint="--out",
+        )
+    return out if out is not None else new_run_dir("leaderboard")
+
+
+def leaderboard_command(
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="Directory for the results (default: a new one under runs/)."),
+    ] = None,
+    update_results: Annotated[
+        bool,
+        typer.Option("--update-results", help="Write the committed results/ (a full run only)."),
+    ] = False,
+    data: Annotated[
+        Path | None, typer.Option("--data", help="SkillKG data root (default: $SKILLKG_DATA).")
+    ] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="Small workloads (a smoke test).")] = False,
+    workers: Annotated[
+        int, typer.Option("--workers", min=1, help="Processes for training and physics.")
+    ] = min(2, os.cpu_count() or 1),
+    stages: Annotated[
+        str | None,
+        typer.Option("--stages", help=f"Only these stages (comma-separated: {', '.join(STAGES)})."),
+    ] = None,
+    resimulate: Annotated[
+        int,
+        typer.Option(min=0, help="Physics episodes per skill-transfer submission simulated again."),
+    ] = 2,
+) -> None:
+    """Run the leaderboard on the embedded knowledge base; write LEADERBOARD.md and the rest.
+
+    Exit code 1 when a submission it wrote does not validate (the problems are listed).
+    """
+    chosen = tuple(names(stages, "--stages", STAGES, "stage")) if stages is not None else ()
+    target = resolve_out(out, update_results, quick, chosen)
+    options = Options(
+        out=target, data=data, quick=quick, workers=workers, stages=chosen, resimulate=resimulate
+    )
+    results = run_leaderboard(options)
+    problems = [problem for result in results for problem in result.problems]
+    if problems:
+        for problem in problems:
+            typer.secho(f"invalid submission: {problem}", err=True, fg="red")
+        raise fail(f"{len(problems)} problem(s) in the submissions written", code=1)
