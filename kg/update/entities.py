@@ -65,7 +65,8 @@ class EntityIndex:
         for entity in kb.entities():
             if entity.layer not in _STATIC or entity.ktype is KnowledgeType.INSTANCE:
                 continue
-            forms = {self.words(parse_name(entity.name).stem.replace("_", " "))}
+            stem = parse_name(entity.name).stem  # coffee_a: "a" is an identifier, not an article
+            forms = {tuple(self.lex.noun_lemma(w) for w in stem.lower().split("_") if w)}
             label = entity.properties.get("label")
             if isinstance(label, str) and label:
                 forms.add(self.words(label))
@@ -88,8 +89,8 @@ class EntityIndex:
         lex = self.lex
         out = []
         for word in re.findall(r"[a-z0-9]+", text.lower()):
-            if word in lex.determiners or word in ("of", "a", "an") or lex.is_number(word):
-                continue
+            if word in lex.determiners or word in ("of", "a", "an"):
+                continue  # digits stay: "material area 1" is not "material area 2"
             out.append(lex.noun_lemma(word))
         return tuple(out)
 
@@ -109,12 +110,22 @@ class EntityIndex:
         if not words:
             return None
         allowed = set(layers) if layers is not None else set(_STATIC)
+        in_focus = [n for n in focus if n in self.names and self.layers[n] in allowed]
+        if in_focus:  # the text's topic first: "the ground coffee" of a coffee-bag how-to
+            found = self._by_names(words, allowed, in_focus, only=in_focus)
+            found = found or self._by_words(words, allowed, in_focus, only=in_focus)
+            if found is not None:
+                return found
         found = self._by_names(words, allowed, focus)
-        if found is None or (found.entity not in focus and not self.used[found.entity]):
-            # "the jar" of the coffee in focus, before the jar concept no template uses
-            found = self._by_attribute(words, focus) or found
+        if found is None:
+            found = self._by_words(words, allowed, focus)
         if found is None and self.lex.wordnet is not None:
             found = self._by_wordnet(words, allowed, focus)
+        if found is not None and found.entity not in focus and not self.used[found.entity]:
+            # "the jar", "the drink": a concept no template uses, said of the entity in focus
+            for name in focus:
+                if found.entity in self.kinds(name):
+                    return Match(name, found.score, f"{found.how}, {found.entity} of {name}")
         return found
 
     def _score(self, words: tuple[str, ...], form: tuple[str, ...]) -> float:
@@ -133,9 +144,9 @@ class EntityIndex:
         tied.sort(key=lambda n: (n not in focus, -self.used[n], len(n), n))
         return Match(tied[0], top, how)
 
-    def _by_names(self, words, allowed, focus) -> Match | None:
+    def _by_names(self, words, allowed, focus, only=None) -> Match | None:
         scored = []
-        for name in self.by_head.get(words[-1], ()):
+        for name in only if only is not None else self.by_head.get(words[-1], ()):
             if self.layers[name] not in allowed:
                 continue
             best = max(self._score(words, form) for form in self.names[name])
@@ -143,19 +154,25 @@ class EntityIndex:
                 scored.append((best, name))
         return self._best(scored, focus, "name")
 
-    def _by_attribute(self, words, focus) -> Match | None:
-        for name in focus:
-            for attribute in sorted(self.attributes.get(name, ())):
-                if any(form[-1] == words[-1] for form in self.names.get(attribute, ())):
-                    return Match(name, 0.5, f"attribute {attribute}")
-        return None
+    def _by_words(self, words, allowed, focus, only=None) -> Match | None:
+        """Every word of the mention in one of the entity's names (``matcha`` of ``matcha
+        powder``): focus first.
+        """
+        wanted = set(words)
+        scored = []
+        for name in only if only is not None else self.names:
+            forms = self.names[name]
+            if self.layers[name] in allowed and any(wanted <= set(f) for f in forms):
+                best = max(len(wanted) / len(set(f)) for f in forms if wanted <= set(f))
+                scored.append((0.5 + best / 2, name))
+        return self._best(scored, focus, "words")
 
     def _by_wordnet(self, words, allowed, focus) -> Match | None:
         wordnet = self.lex.wordnet
         head = words[-1]
         for how, alternatives in (
-            ("synonym", wordnet.synonyms(head, "n", senses=2)),
-            ("hypernym", sorted(wordnet.hypernym_lemmas(head, "n", 1, 2))),
+            ("synonym", wordnet.synonyms(head, "n", senses=3)),
+            ("hypernym", sorted(wordnet.hypernym_lemmas(head, "n", 2, 3))),
         ):
             for alternative in alternatives:
                 replaced = (*words[:-1], *self.words(alternative))

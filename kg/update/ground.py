@@ -279,7 +279,7 @@ class Grounder:
             for relation in [r for r in relations if r in allowed]:
                 if self._complement_fits(props, pre, relation, target, state, bindings):
                     return chosen_obj, [(relation, target)]
-                container = self._container(target, state)
+                container = self._container(target, chosen_obj, state)
                 if container and self._complement_fits(
                     props, pre, relation, container, state, bindings
                 ):
@@ -327,10 +327,18 @@ class Grounder:
         is_receptacle = "receptacle" in self.affords.get(target, set())
         return not is_receptacle or obj in state.contents.get(target, set())
 
-    def _container(self, substance: str, state: _State) -> str | None:
-        """The container a substance was last poured into (``in the water`` -> the cup)."""
+    def _container(self, substance: str, obj: str, state: _State) -> str | None:
+        """The container meant by its content (``dip it in the water`` -> the cup).
+
+        The receptacle the object came from or lies in first, then the last receptacle the
+        substance went into, then anything holding it.
+        """
+        for place in (state.origin.get(obj), state.location.get(obj)):
+            if place and "receptacle" in self.affords.get(place, set()):
+                return place
         holders = [c for c, held in state.contents.items() if substance in held and c != substance]
-        return holders[-1] if holders else None
+        receptacles = [c for c in holders if "receptacle" in self.affords.get(c, set())]
+        return (receptacles or holders or [None])[-1]
 
     def _used(self, stem: str, obj: str) -> list[str]:
         """Targets of this action in stored templates: same object, similar ones, any."""

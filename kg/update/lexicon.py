@@ -182,7 +182,9 @@ class Lexicon:
     def verb_lemma(self, word: str) -> str:
         """The verb lemma (``poured`` -> ``pour``); the word itself when it has none."""
         found = _lemmas(word).get("VERB")
-        return found[0] if found else word
+        if not found:
+            return word
+        return word if word in found else found[0]  # "lay" is lay (not lie) in an instruction
 
     @functools.lru_cache(maxsize=65536)  # noqa: B019
     def noun_lemma(self, word: str) -> str:

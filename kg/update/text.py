@@ -99,24 +99,27 @@ class _Parser:
     # ------------------------------------------------------------- clauses
     def clauses(self) -> list[Clause]:
         out: list[Clause] = []
-        i, start, negated = 0, True, False
+        i, start, negated, subordinate = 0, True, False, False
         while i < self.n:
             w = self.word(i)
             if start:
                 if self._skippable_before_verb(w):
                     negated = negated or w in self.lex.negations
+                    subordinate = subordinate or w in self.lex.subordinators
                     i += 1
                     continue
-                if self._is_verb_here(i, sentence_start=not out and i == self._first_word()) and (
-                    self._base_or_gerund(i)
+                if (
+                    self._is_verb_here(i, sentence_start=not out and i == self._first_word())
+                    and self._base_or_gerund(i)
+                    and (not subordinate or self._verb_with_object(i))
                 ):
                     clause, i = self._clause(i, negated)
                     out.append(clause)
-                    start, negated = False, False
+                    start, negated, subordinate = False, False, False
                     continue
                 start = False
             if self._opens_clause(i):
-                start, negated = True, False
+                start, negated, subordinate = True, False, w in self.lex.subordinators
             i += 1
         return out
 
@@ -370,7 +373,9 @@ class _Parser:
                 break
             if w in lex.subordinators or w in lex.negations or lex.is_adverb(w):
                 break
-            if w in lex.auxiliaries and not (w == "can" and self._noun_can(k, nouns)):
+            if w in lex.auxiliaries and not (
+                w == "can" and self._noun_can(k, nouns or (content is None and k > first))
+            ):
                 break
             if content is not None and (w in lex.preverbs or w in lex.particles):
                 break  # "the spoon again", "the tea bag out of the cup", "the spoon up"
@@ -381,7 +386,6 @@ class _Parser:
                     w in lex.determiners
                     or lex.is_number(w)
                     or (w in lex.preverbs and self._more_np(k + 1))
-                    or (self._participle(w) and self._more_np(k + 1))
                     or (w in lex.states and self._more_np(k + 1))
                     or (lex.is_adjective_only(w) and self._more_np(k + 1))
                 )
@@ -394,9 +398,6 @@ class _Parser:
             content = max(first, k - 1)
         end = max(k, content + 1)
         return Phrase(first, content, end, tuple(self.words[content:end]))
-
-    def _participle(self, w: str) -> bool:
-        return w.endswith("ed") and self.lex.verb_lemma(w) != w
 
     def _noun_can(self, k: int, nouns: int) -> bool:
         """``the catch can``, ``the can of cola``: a noun, not the modal."""
