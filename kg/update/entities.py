@@ -155,9 +155,7 @@ class EntityIndex:
         return self._best(scored, focus, "name")
 
     def _by_words(self, words, allowed, focus, only=None) -> Match | None:
-        """Every word of the mention in one of the entity's names (``matcha`` of ``matcha
-        powder``): focus first.
-        """
+        """Entities one of whose names holds every word of the mention (``matcha``)."""
         wanted = set(words)
         scored = []
         for name in only if only is not None else self.names:
