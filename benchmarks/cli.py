@@ -16,6 +16,7 @@ from kg.cli import kb_app
 from kg.datasets.cli import data_app
 from kg.kb_cli import register as register_kb_commands
 from kg.neo4j_server.cli import neo4j_app
+from kg.update.cli import register as register_update_command
 from skillkg_env.sim.cli import demo_command, sim_app
 
 app = typer.Typer(
@@ -24,6 +25,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 register_kb_commands(kb_app)
+register_update_command(kb_app)
 kb_app.add_typer(neo4j_app, name="neo4j", help="Run the Neo4j test server.")
 app.add_typer(kb_app, name="kb")
 app.add_typer(data_app, name="data", help="Fetch the SkillKG data and build splits.")

@@ -121,6 +121,8 @@ class EntityIndex:
             found = self._by_words(words, allowed, focus)
         if found is None and self.lex.wordnet is not None:
             found = self._by_wordnet(words, allowed, focus)
+        if found is None:
+            found = self._by_compound(words, allowed, focus)
         if found is not None and found.entity not in focus and not self.used[found.entity]:
             # "the jar", "the drink": a concept no template uses, said of the entity in focus
             for name in focus:
@@ -179,6 +181,17 @@ class EntityIndex:
                 found = self._by_names(replaced, allowed, focus)
                 if found is not None:
                     return Match(found.entity, found.score / 2, f"{how} {alternative}")
+        return None
+
+    def _by_compound(self, words, allowed, focus) -> Match | None:
+        """A closed compound read as two nouns (``teabag`` -> ``tea bag``, ``teacup``)."""
+        head = words[-1]
+        for cut in range(len(head) - 3, 2, -1):
+            left, right = head[:cut], head[cut:]
+            if self.lex.can_noun(left) and right in self.by_head:
+                found = self._by_names((*words[:-1], left, right), allowed, focus)
+                if found is not None:
+                    return Match(found.entity, found.score / 2, f"compound {left} {right}")
         return None
 
     def kinds(self, name: str, depth: int = 2) -> set[str]:

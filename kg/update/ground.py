@@ -218,7 +218,11 @@ class Grounder:
                     "unknown_relation",
                     f"relation {word!r} is not one of {', '.join(COMPLEMENT_RELATIONS)}",
                 )
-            relations = (word,) if mention.relations else self.lex.prepositions.get(word, (word,))
+            relations = tuple(
+                r for r in self.lex.prepositions.get(word, (word,)) if r in COMPLEMENT_RELATIONS
+            )
+            if not relations:
+                continue  # "for five minutes", "at once": no relation of the schema
             target = self._entity(phrase, state, focus)
             if target:
                 texts.append((relations, target))
@@ -276,6 +280,9 @@ class Grounder:
         bindings = {"?object": chosen_obj}
         displaced = [obj] if obj and obj != chosen_obj else []
         for relations, target in texts:  # what the text says, in its order
+            if target not in self.index.names:  # a name the KB lacks stays, for validation
+                usable = [r for r in relations if r in allowed] or list(relations)
+                return chosen_obj, [(usable[0], target)]
             for relation in [r for r in relations if r in allowed]:
                 if self._complement_fits(props, pre, relation, target, state, bindings):
                     return chosen_obj, [(relation, target)]

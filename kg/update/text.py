@@ -328,7 +328,7 @@ class _Parser:
             return w in ("(",) and False
         if w in lex.conjunctions or w in lex.subordinators or w in lex.auxiliaries:
             return w == "can"
-        if w in lex.prepositions or w == "to":
+        if w in lex.prepositions or w == "to" or w in lex.preverbs:
             return False
         return not lex.is_adverb(w)
 

@@ -72,27 +72,54 @@ class WordNet:
                 f"(apt-get install wordnet-base) or set {ROOT_VARIABLE} to a WordNet 3.0 dict "
                 "directory"
             )
-        self._index: dict[str, dict[str, IndexEntry]] = {}
+        self._index: dict[str, dict[str, IndexEntry | None]] = {}
         self._cache: dict[tuple[str, int], Synset] = {}
 
-    def _entries(self, pos: str) -> dict[str, IndexEntry]:
-        if pos not in self._index:
-            entries: dict[str, IndexEntry] = {}
-            with open(self.root / f"index.{POS_FILES[pos]}", encoding="latin-1") as handle:
-                for line in handle:
-                    if line.startswith(" "):
-                        continue  # licence header
-                    fields = line.split()
-                    synsets, pointers = int(fields[2]), int(fields[3])
-                    tagged = int(fields[5 + pointers])
-                    offsets = tuple(int(x) for x in fields[6 + pointers : 6 + pointers + synsets])
-                    entries[fields[0]] = IndexEntry(offsets, tagged)
-            self._index[pos] = entries
-        return self._index[pos]
-
     def entry(self, lemma: str, pos: str) -> IndexEntry | None:
-        """The index entry of a lemma (spaces or underscores), or ``None``."""
-        return self._entries(pos).get(lemma.lower().replace(" ", "_"))
+        """The index entry of a lemma (spaces or underscores), or ``None``.
+
+        Index files are sorted by lemma: a binary search over the file's bytes finds the line
+        (about 17 seeks), so nothing is loaded up front.
+        """
+        key = lemma.lower().replace(" ", "_")
+        cache = self._index.setdefault(pos, {})
+        if key not in cache:
+            line = self._search(self.root / f"index.{POS_FILES[pos]}", key)
+            cache[key] = _parse_index(line) if line else None  # type: ignore[assignment]
+        return cache[key]
+
+    def _search(self, path: Path, key: str) -> str | None:
+        target = key.encode("latin-1", "replace")
+        with open(path, "rb") as handle:
+            size = handle.seek(0, os.SEEK_END)
+            low, high = 0, size
+            while low < high:
+                middle = (low + high) // 2
+                handle.seek(middle)
+                if middle:
+                    handle.readline()  # to the start of the next line
+                start = handle.tell()
+                line = handle.readline()
+                if not line:
+                    high = middle
+                    continue
+                word = line.split(b" ", 1)[0]
+                if line.startswith(b" ") or word < target:
+                    low = max(start, middle + 1) if start > middle else middle + 1
+                elif word > target:
+                    high = middle
+                else:
+                    return line.decode("latin-1")
+            handle.seek(low)
+            if low:
+                handle.readline()
+            for line in handle:  # the last few lines the bisection may step over
+                word = line.split(b" ", 1)[0]
+                if word == target:
+                    return line.decode("latin-1")
+                if word > target and not line.startswith(b" "):
+                    return None
+        return None
 
     def has(self, lemma: str, pos: str) -> bool:
         """Whether WordNet knows ``lemma`` as that part of speech."""
@@ -141,6 +168,14 @@ class WordNet:
                         out |= {x.replace("_", " ") for x in self.synset(parent, pos).lemmas}
             frontier = following
         return frozenset(out)
+
+
+def _parse_index(line: str) -> IndexEntry:
+    fields = line.split()
+    synsets, pointers = int(fields[2]), int(fields[3])
+    tagged = int(fields[5 + pointers])
+    offsets = tuple(int(x) for x in fields[6 + pointers : 6 + pointers + synsets])
+    return IndexEntry(offsets, tagged)
 
 
 def _parse_synset(line: str, pos: str) -> Synset:
