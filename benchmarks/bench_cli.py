@@ -8,13 +8,14 @@ from typing import Annotated
 
 import typer
 
-from benchmarks import alignment, evaluator_speed
+from benchmarks import alignment, evaluator_speed, extraction
 from benchmarks.common.cli import names as _names
 from benchmarks.common.cli import run_or_exit as _run
 
 bench_app = typer.Typer(help="Run the benchmarks.")
 bench_app.command("evaluator-speed")(evaluator_speed.command)
 bench_app.command("alignment")(alignment.command)
+bench_app.command("extraction")(extraction.command)
 
 
 @bench_app.command("link-prediction")

@@ -137,7 +137,9 @@ def update_command(
     from kg.update.template import update_from_howto
 
     if fmt not in ("table", "json"):
-        raise typer.BadParameter(f"unknown format {fmt!r}; use table or json", param_hint="--format")
+        raise typer.BadParameter(
+            f"unknown format {fmt!r}; use table or json", param_hint="--format"
+        )
     if extractor not in EXTRACTORS:
         raise _fail(f"unknown extractor {extractor!r}; use one of {', '.join(EXTRACTORS)}")
     options = {"base_url": llm_url, "model": llm_model, "api_key": llm_key}

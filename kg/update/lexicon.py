@@ -73,6 +73,7 @@ class Lexicon:
             self.measures = frozenset(words["measures"])
             self.states = frozenset(words["states"])
             self.time_units = frozenset(words["time_units"])
+            self.reciprocals = frozenset(words["reciprocals"])
             self.prepositions: dict[str, tuple[str, ...]] = {
                 k: tuple(v) for k, v in data["prepositions"].items()
             }
@@ -176,6 +177,17 @@ class Lexicon:
             return False
         lemma = self.noun_lemma(word)
         return bool(self.wordnet.hypernym_lemmas(lemma, "n", 1, 8) & MEASURE_HYPERNYMS)
+
+    @functools.lru_cache(maxsize=65536)  # noqa: B019
+    def is_physical(self, word: str) -> bool:
+        """Whether a noun names a physical thing (under ``physical entity``; unknown: yes)."""
+        if self.wordnet is None:
+            return True
+        lemma = self.noun_lemma(word)
+        synsets = self.wordnet.synsets(lemma, "n")
+        if not synsets:
+            return True
+        return "physical entity" in self.wordnet.hypernym_lemmas(lemma, "n", 1, 20)
 
     # ------------------------------------------------------------------ lemmas
     @functools.lru_cache(maxsize=65536)  # noqa: B019

@@ -99,7 +99,7 @@ class _Parser:
     # ------------------------------------------------------------- clauses
     def clauses(self) -> list[Clause]:
         out: list[Clause] = []
-        i, start, negated, subordinate = 0, True, False, False
+        i, start, negated, subordinate, infinitive = 0, True, False, False, False
         while i < self.n:
             w = self.word(i)
             if start:
@@ -108,18 +108,20 @@ class _Parser:
                     subordinate = subordinate or w in self.lex.subordinators
                     i += 1
                     continue
+                first = not out and i == self._first_word()
                 if (
-                    self._is_verb_here(i, sentence_start=not out and i == self._first_word())
+                    self._is_verb_here(i, sentence_start=first or infinitive)
                     and self._base_or_gerund(i)
                     and (not subordinate or self._verb_with_object(i))
                 ):
                     clause, i = self._clause(i, negated)
                     out.append(clause)
-                    start, negated, subordinate = False, False, False
+                    start, negated, subordinate, infinitive = False, False, False, False
                     continue
                 start = False
             if self._opens_clause(i):
-                start, negated, subordinate = True, False, w in self.lex.subordinators
+                start, negated = True, False
+                subordinate, infinitive = w in self.lex.subordinators, w == "to"
             i += 1
         return out
 
@@ -167,8 +169,9 @@ class _Parser:
         if not lex.can_verb(w):
             return False
         after = self.word(i + 1)
-        if not sentence_start and lex.can_adjective(w) and self._noun_then_end(i + 1):
-            return False  # "or clean towel": an adjective of a noun phrase
+        gerund = w.endswith("ing") and lex.verb_lemma(w) != w
+        if not sentence_start and (lex.can_adjective(w) or gerund) and self._noun_then_end(i + 1):
+            return False  # "or clean towel", "or cleaning brush": a modifier of a noun
         if sentence_start or not lex.can_noun(w):
             return True
         if after in lex.determiners or after in lex.pronouns or lex.is_number(after):
@@ -268,7 +271,8 @@ class _Parser:
             if prep is not None:
                 if self._starts_np(j + width):
                     phrase = self._np(j + width)
-                    if not lex.time_units & set(phrase.words):
+                    whole = " ".join(self.words[phrase.first : phrase.end])
+                    if not lex.time_units & set(phrase.words) and whole not in lex.reciprocals:
                         complements.append((prep, phrase))
                     j = self._coordinated(phrase.end, prep, complements)
                     continue
@@ -355,6 +359,9 @@ class _Parser:
                 continue
             if w in ("’s", "'s", "-"):
                 k += 1
+                continue
+            if w == "of" and content is None:
+                k += 1  # "one of the lines", "1/4 of the pot"
                 continue
             if w == "of":
                 if content is not None and all(
