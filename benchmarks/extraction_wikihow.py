@@ -146,7 +146,8 @@ def _place(words: Sequence[str], text: str | None, start: int, lex: Lexicon) -> 
     """The first token at or after ``start`` that begins ``text``'s content words."""
     if not text:
         return None
-    wanted = [w for w in text.lower().split() if w not in lex.determiners] or text.lower().split()
+    skip = lex.determiners | lex.states
+    wanted = [w for w in text.lower().split() if w not in skip] or text.lower().split()
     for index in range(start, len(words)):
         if words[index] == wanted[0] or lex.noun_lemma(words[index]) == lex.noun_lemma(wanted[0]):
             return index

@@ -149,7 +149,7 @@ def update_command(
         article = read_howto(howto)
         reader = make_extractor(extractor, **(options if extractor == "llm" else {}))
         store, where, rdf_file = open_target(kb)
-        layers = set(Layer) if new_objects else {Layer.TASK, Layer.ACTION}
+        layers = None if new_objects else {Layer.TASK, Layer.ACTION}
         extraction, result = update_from_howto(
             store,
             article,

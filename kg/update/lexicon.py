@@ -180,14 +180,17 @@ class Lexicon:
 
     @functools.lru_cache(maxsize=65536)  # noqa: B019
     def is_physical(self, word: str) -> bool:
-        """Whether a noun names a physical thing (under ``physical entity``; unknown: yes)."""
+        """Whether a noun names a physical thing: one of its first two WordNet senses is under
+        ``physical entity`` (unknown words: yes). Two senses scored higher than one on the
+        development articles (``teacup`` is first a measure).
+        """
         if self.wordnet is None:
             return True
         lemma = self.noun_lemma(word)
         synsets = self.wordnet.synsets(lemma, "n")
         if not synsets:
             return True
-        return "physical entity" in self.wordnet.hypernym_lemmas(lemma, "n", 1, 20)
+        return "physical entity" in self.wordnet.hypernym_lemmas(lemma, "n", 2, 20)
 
     # ------------------------------------------------------------------ lemmas
     @functools.lru_cache(maxsize=65536)  # noqa: B019

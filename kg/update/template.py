@@ -24,6 +24,7 @@ Example:
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import random
@@ -240,7 +241,7 @@ def update_from_howto(
     howto: HowTo | str,
     extractor: Extractor | str = "rules",
     seed: int = 0,
-    create: Iterable[Layer] | None = None,
+    create: Iterable[Layer] | None = TEMPLATE_LAYERS,
     partial: bool = False,
     subject: str | None = None,
     new_actions: bool = False,
@@ -272,12 +273,11 @@ def update_from_howto(
     extraction = extract_template(
         kb, article, extractor, seed=seed, subject=subject, new_actions=new_actions
     )
-    layers = TEMPLATE_LAYERS if create is None else create
-    validation = validate(kb, extraction.candidates, extraction.entities, create=layers)
+    validation = validate(kb, extraction.candidates, extraction.entities, create=create)
     rejected = [*extraction.rejections, *validation.rejected]
     if rejected and not partial:
         raise UpdateRejectedError(
             rejected, "nothing was written; fix the text, or write the readable steps (partial)"
         )
     result = write(kb, validation, partial=True, timestamp=timestamp)
-    return extraction, result
+    return extraction, dataclasses.replace(result, rejected=tuple(rejected))

@@ -25,3 +25,19 @@ def any_kb(request: pytest.FixtureRequest) -> Iterator[KnowledgeBase]:
         if isinstance(kb, Neo4jStore):
             kb.clear()
         kb.close()
+
+
+@pytest.fixture(scope="session")
+def wordnet():
+    """The installed WordNet; fails in CI (``.ci/run`` installs it), skips elsewhere."""
+    import os
+
+    from kg.update.wordnet import default_wordnet
+
+    found = default_wordnet()
+    if found is None:
+        message = "WordNet is not installed: apt-get install wordnet-base"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    return found
