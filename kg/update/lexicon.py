@@ -180,9 +180,10 @@ class Lexicon:
 
     @functools.lru_cache(maxsize=65536)  # noqa: B019
     def is_physical(self, word: str) -> bool:
-        """Whether a noun names a physical thing: one of its first two WordNet senses is under
-        ``physical entity`` (unknown words: yes). Two senses scored higher than one on the
-        development articles (``teacup`` is first a measure).
+        """Whether a noun names a physical thing (WordNet; unknown words: yes).
+
+        One of its first two senses must be under ``physical entity``; two senses scored
+        higher than one on the development articles (``teacup`` is first a measure).
         """
         if self.wordnet is None:
             return True

@@ -96,7 +96,7 @@ def test_unknown_objects_are_rejected_unless_allowed():
     kb = build_make_drink_kb()
     before = _snapshot(kb)
     howto = parse_markdown("# How to Fill a Teapot\n1. Pour the water into the teapot.")
-    with pytest.raises(UpdateRejectedError, match="teapot.o"):
+    with pytest.raises(UpdateRejectedError, match=r"teapot\.o"):
         update_from_howto(kb, howto)
     assert _snapshot(kb) == before
     _, result = update_from_howto(kb, howto, create=None)
