@@ -5,8 +5,9 @@ r"""``skillkg bench extraction``: how-to text -> actions and templates, scored.
    against the corpus's gold, by token position, for the ``rules`` extractor, the first-word
    baseline and (with ``--llm-url``) the LLM extractor; on the development articles, the
    held-out ones and all.
-2. **Make-drink corpus** (:mod:`kg.update.corpus`): the share of the 36 how-to texts whose
-   extracted template is exactly the catalogue's sequence.
+2. **Make-drink corpus** (:mod:`kg.update.corpus`): the share of the 36 how-to texts (and of
+   the 18 variants written later) whose extracted template is exactly the catalogue's
+   sequence.
 3. **Physics** (``--physics``, :mod:`benchmarks.extraction_physics`): every extracted template
    written into the knowledge base and run by ``gym.make(..., execution="physics")`` beside
    the catalogue's own, over ``--seeds`` trial seeds.
@@ -78,11 +79,11 @@ def _wikihow(root: Path, llm: Any, progress: Callable[[str], None]) -> dict[str,
     return {"corpus": corpus, "extractors": extractors}
 
 
-def _make_drink(extractor: Any) -> tuple[dict[str, Any], set[str]]:
+def _make_drink(extractor: Any, paths: Any = None) -> tuple[dict[str, Any], set[str]]:
     from kg.update.corpus import check_corpus
 
     begin = time.perf_counter()
-    results = check_corpus(extractor)
+    results = check_corpus(extractor, paths)
     seconds = time.perf_counter() - begin
     exact = {r.template for r in results if r.exact}
     rows = {
@@ -140,8 +141,12 @@ def run(
         report["pairs"] = part["extractors"]["rules"]["pairs"]
         report["wikihow_fg"] = part["corpus"]
         report["extractors"] = part["extractors"]
+    from kg.update.corpus import VARIANTS_FIRST_EVALUATION, variant_paths
+
     make_drink, exact = _make_drink("rules")
-    report["make_drink"] = {"rules": make_drink}
+    variants = _make_drink("rules", variant_paths())[0]
+    variants["first_evaluation"] = VARIANTS_FIRST_EVALUATION
+    report["make_drink"] = {"rules": make_drink, "rules_variants": variants}
     progress(f"make-drink corpus: {make_drink['exact']}/{make_drink['texts']} exact")
     if extractor is not None:
         report["make_drink"][extractor.name] = _make_drink(extractor)[0]
@@ -207,9 +212,11 @@ def markdown(report: dict[str, Any]) -> str:
                 )
         lines.append("")
     for name, md in report["make_drink"].items():
+        first = md.get("first_evaluation")
+        before = f"; at their first evaluation {first['exact']}/{first['texts']}" if first else ""
         lines.append(
-            f"Make-drink corpus ({name}): {md['exact']}/{md['texts']} texts give exactly "
-            f"the catalogue's sequence ({md['rate']:.1%})."
+            f"Make-drink corpus ({name}): {md['exact']}/{md['texts']} texts give exactly the "
+            f"catalogue's sequence ({md['rate']:.1%}{before})."
         )
     if "physics" in report:
         ph = report["physics"]

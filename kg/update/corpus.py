@@ -6,6 +6,14 @@ back``), with the catalogue's task in the front matter. They were written by the
 the rules extractor, alongside it: exact match on them measures coverage of the make-drink
 language, not generalisation (wikiHow-FG's held-out articles measure that).
 
+``data/howto_variants/`` holds 18 more texts for half of the templates, written afterwards in
+other words (``fetch``, ``dig out a spoonful``, ``swish``, ``fish the bag out``, a drop with
+no pick before it) and evaluated once before any change: 12 of 18 were exact then
+(:data:`VARIANTS_FIRST_EVALUATION`). The six failures had six general causes, all fixed (a
+verb known only with its particle, ``take a scoop of``, ``one`` as a number, a particle
+before ``out of``, a bare repeated verb, a subordinate clause with its own subject, an
+implied pick); since then these texts are development data too.
+
 :func:`kb_for` builds the knowledge base a text is extracted into: the make-drink knowledge in
 which the template is a task node only (its sequence left for the update to write), the other
 priors stored as usual. :func:`check_corpus` extracts every text into its own such knowledge
@@ -26,11 +34,19 @@ from kg.update.extract import Extractor
 from kg.update.howto import read_howto
 from kg.update.template import TemplateExtraction, extract_template
 
+#: The variants' one evaluation before any change made for them (see the module docstring).
+VARIANTS_FIRST_EVALUATION = {"texts": 18, "exact": 12}
 
-def corpus_paths() -> list[Path]:
-    """The packaged how-to files, sorted by name."""
-    folder = resources.files("kg.update").joinpath("data/howto")
-    return sorted(Path(str(folder)).glob("*.md"))
+
+def corpus_paths(folder: str = "howto") -> list[Path]:
+    """The packaged how-to files (``howto`` or ``howto_variants``), sorted by name."""
+    found = resources.files("kg.update").joinpath(f"data/{folder}")
+    return sorted(Path(str(found)).glob("*.md"))
+
+
+def variant_paths() -> list[Path]:
+    """The 18 variant how-to texts (see the module docstring)."""
+    return corpus_paths("howto_variants")
 
 
 def with_role(catalogue: Catalogue, key: str, role: str) -> Catalogue:

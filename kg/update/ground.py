@@ -177,6 +177,9 @@ class Grounder:
         tried: list[str] = [verb.replace(" ", "_")]
         tried += list(self.lex.verbs.get(verb, ()))
         tried += [base, *self.lex.verbs.get(base, ())]
+        for phrasal, stems in self.lex.verbs.items():  # "fish the bag out": fish out
+            if phrasal.split()[0] == base and " " in phrasal:
+                tried += stems
         for stem in tried:
             if stem in self.concepts:
                 return stem
@@ -197,8 +200,14 @@ class Grounder:
         """The discourse state before the first step (locations and contents from the KB)."""
         return _State(location=dict(self.on), contents={k: set(v) for k, v in self.holds.items()})
 
-    def ground(self, mention: Mention, state: _State, focus: Sequence[str] = ()) -> Frame | Problem:
-        """Ground one mention and advance the discourse state (unchanged on a problem)."""
+    def ground(
+        self, mention: Mention, state: _State, focus: Sequence[str] = ()
+    ) -> list[Frame] | Problem:
+        """Ground one mention and advance the discourse state (unchanged on a problem).
+
+        Returns the mention's frame, after an implied pick when the action needs its object
+        in hand and the hand is empty (``drop a tea bag into the cup``: pick it first).
+        """
         stem = self.concept(mention.verb)
         if stem is None:
             if not self.new_actions:
@@ -226,12 +235,40 @@ class Grounder:
             target = self._entity(phrase, state, focus)
             if target:
                 texts.append((relations, target))
+        frames = []
+        implied = self._implied_pick(stem, props, obj, state, mention)
+        if isinstance(implied, Frame):
+            frames.append(implied)
         chosen = self._roles(stem, props, obj, texts, mention.back, state)
         if isinstance(chosen, Problem):
             return chosen
         obj, complements = chosen
         self._advance(stem, props, obj, complements, state)
-        return Frame(mention.step, f"{stem}.a", self.subject, obj, tuple(complements), mention.text)
+        frames.append(
+            Frame(mention.step, f"{stem}.a", self.subject, obj, tuple(complements), mention.text)
+        )
+        return frames
+
+    def _implied_pick(self, stem, props, obj, state: _State, mention: Mention):
+        """A pick of ``obj`` when the action needs it held and nothing is held, else ``None``."""
+        pre = _literals(props.get("pre"))
+        needs_hand = any(lit[1] == "holding" and lit[2] == "?object" for lit in pre)
+        picks = [c for c in sorted(_TAKE_LIKE) if c in self.concepts and c != stem]
+        if not (needs_hand and obj and state.held is None and picks and stem not in _TAKE_LIKE):
+            return None
+        if obj not in self.index.names or not self._fits(
+            [lit for lit in pre if lit[1] != "holding"], "?object", obj, state, {}
+        ):
+            return None
+        pick = "pick" if "pick" in picks else picks[0]
+        pick_props = self.concepts[pick]
+        chosen = self._roles(pick, pick_props, obj, [], False, state)
+        if isinstance(chosen, Problem):
+            return None
+        obj, complements = chosen
+        self._advance(pick, pick_props, obj, complements, state)
+        text = f"(implied: {stem} needs {obj} in hand) {mention.text}"
+        return Frame(mention.step, f"{pick}.a", self.subject, obj, tuple(complements), text)
 
     def _entity(self, phrase: str, state: _State, focus: Sequence[str]) -> str | None:
         words = phrase.lower().split()

@@ -123,6 +123,13 @@ def _focus(kb: KnowledgeBase, grounder: Grounder, howto: HowTo) -> list[str]:
     return focus
 
 
+def _repeats(mention, frames: Sequence[Frame], grounder: Grounder) -> bool:
+    """``tip the bottle over the cup and pour``: a bare verb repeating the action before."""
+    if mention.object or mention.complements or not frames:
+        return False
+    return f"{grounder.concept(mention.verb)}.a" == frames[-1].concept
+
+
 def _check_task(kb: KnowledgeBase, task: str) -> None:
     try:
         entity = kb.get_entity(task)
@@ -180,12 +187,22 @@ def extract_template(
         if reading.problem is not None:
             rejections.append(Rejection(reading.problem.code, reading.problem.reason, where))
             continue
+        grounded_here: list[Frame] = []
+        problems: list[Problem] = []
         for mention in reading.mentions:
+            if _repeats(mention, grounded_here, grounder):
+                notes.append(f"step {reading.step}: {mention.text!r} repeats the action before")
+                continue
             grounded = grounder.ground(mention, state, focus)
             if isinstance(grounded, Problem):
-                rejections.append(Rejection(grounded.code, grounded.reason, where))
+                problems.append(grounded)
             else:
-                frames.append(grounded)
+                grounded_here += grounded
+        if grounded_here:  # the step was understood; what else it says is noted
+            notes += [f"step {reading.step}: skipped: {p.reason}" for p in problems]
+        else:
+            rejections += [Rejection(p.code, p.reason, where) for p in problems]
+        frames += grounded_here
     if not frames:
         reasons = "; ".join(r.describe() for r in rejections) or "the article has no steps"
         raise UpdateError(f"{howto.source}: no step could be read as an action: {reasons}")

@@ -100,12 +100,14 @@ class _Parser:
     def clauses(self) -> list[Clause]:
         out: list[Clause] = []
         i, start, negated, subordinate, infinitive = 0, True, False, False, False
+        described = False  # "where you found it": a subordinate clause with its own subject
         while i < self.n:
             w = self.word(i)
             if start:
                 if self._skippable_before_verb(w):
                     negated = negated or w in self.lex.negations
                     subordinate = subordinate or w in self.lex.subordinators
+                    described = described or (subordinate and w in self.lex.subject_pronouns)
                     i += 1
                     continue
                 first = not out and i == self._first_word()
@@ -113,14 +115,16 @@ class _Parser:
                     self._is_verb_here(i, sentence_start=first or infinitive)
                     and self._base_or_gerund(i)
                     and (not subordinate or self._verb_with_object(i))
+                    and not described
                 ):
                     clause, i = self._clause(i, negated)
                     out.append(clause)
                     start, negated, subordinate, infinitive = False, False, False, False
+                    described = False
                     continue
                 start = False
             if self._opens_clause(i):
-                start, negated = True, False
+                start, negated, described = True, False, False
                 subordinate, infinitive = w in self.lex.subordinators, w == "to"
             i += 1
         return out
@@ -233,9 +237,17 @@ class _Parser:
         return after not in self.lex.determiners and after not in self.lex.pronouns
 
     def _light(self, j: int) -> tuple[str, list[Phrase], int] | None:
-        """``give it a swirl`` / ``give the cup a good stir``: the action noun and the object."""
+        """``give it a swirl``, ``give the cup a good stir``, ``take a scoop of the powder``."""
         if not self._starts_np(j):
             return None
+        if self.word(j) in ("a", "an", "another"):  # "take a scoop of X": X is the object
+            k = j + 1
+            while self.word(k) in self.lex.states:
+                k += 1
+            noun = self.word(k)
+            if self.lex.can_verb(noun) and self.word(k + 1) == "of" and self._starts_np(k + 2):
+                obj = self._np(k + 2)
+                return self.lex.verb_lemma(noun), [obj], obj.end
         obj = self._np(j, stop_at_article=True)
         k = obj.end
         if self.word(k) not in ("a", "an", "another"):
@@ -339,7 +351,7 @@ class _Parser:
     def _np(self, j: int, stop_at_article: bool = False) -> Phrase:
         lex = self.lex
         first = j
-        if self.word(j) in lex.pronouns and self.word(j + 1) != "of":
+        if self.word(j) in lex.pronouns and self._alone(j):
             return Phrase(j, j, j + 1, (self.word(j),))
         k = j
         content = None  # index of the entity's first token
@@ -418,6 +430,15 @@ class _Parser:
 
     def _adjectives(self, start: int, stop: int) -> bool:
         return all(self.lex.is_adjective_only(x) for x in self.words[start:stop])
+
+    def _alone(self, j: int) -> bool:
+        """A pronoun standing for a phrase (``it``, ``one`` at the end), not ``one black bag``."""
+        if self.word(j) not in ("one", "ones"):
+            return True
+        after = self.word(j + 1)
+        if after == "of":
+            return False  # "one of the lines": the lines
+        return not after or self.lex.is_punct(after) or after in self.lex.prepositions
 
     def _more_np(self, k: int) -> bool:
         w = self.word(k)

@@ -28,3 +28,12 @@ def test_the_corpus_gives_the_catalogue_sequences():
     results = check_corpus("rules")
     exact = [r.template for r in results if r.exact]
     assert len(exact) / len(results) >= 0.95, [r.template for r in results if not r.exact]
+
+
+@pytest.mark.usefixtures("wordnet")
+def test_the_variants_too():
+    from kg.update.corpus import variant_paths
+
+    results = check_corpus("rules", variant_paths())
+    assert len(results) == 18
+    assert sum(r.exact for r in results) / len(results) >= 0.95
