@@ -28,20 +28,16 @@ and the relation its preposition names.
 
 from __future__ import annotations
 
-import re
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from kg.schema import COMPLEMENT_RELATIONS, KnowledgeType, Layer, parse_name
 from kg.store.base import KnowledgeBase
+from kg.update.discourse import TAKE_LIKE, State, advance
+from kg.update.discourse import literals as parse_literals
 from kg.update.entities import EntityIndex, Match, new_name
 from kg.update.lexicon import Lexicon, default_lexicon
-
-_LITERAL = re.compile(r"^(not\s+)?(\w+)\(\s*([^,)]+)\s*(?:,\s*([^)]+?)\s*)?\)$")
-#: Concept stems that take an object into the hand / put it down, when no ``post`` says so.
-_TAKE_LIKE = frozenset({"pick", "take", "grab", "lift", "pick_up", "remove"})
-_PUT_LIKE = frozenset({"place", "put", "put_away", "drop", "release", "insert"})
 
 
 @dataclass(frozen=True)
@@ -91,25 +87,6 @@ class Problem:
 
     code: str
     reason: str
-
-
-@dataclass
-class _State:
-    held: str | None = None
-    location: dict[str, str] = field(default_factory=dict)
-    origin: dict[str, str] = field(default_factory=dict)
-    contents: dict[str, set[str]] = field(default_factory=dict)
-    last: str | None = None
-
-
-def _literals(values: object) -> list[tuple[bool, str, str, str | None]]:
-    out = []
-    for text in values if isinstance(values, list) else []:
-        match = _LITERAL.match(str(text).strip())
-        if match:
-            negated, name, a, b = match.groups()
-            out.append((bool(negated), name, a.strip(), b.strip() if b else None))
-    return out
 
 
 class Grounder:
@@ -196,12 +173,12 @@ class Grounder:
         return None
 
     # ---------------------------------------------------------------- steps
-    def initial_state(self) -> _State:
+    def initial_state(self) -> State:
         """The discourse state before the first step (locations and contents from the KB)."""
-        return _State(location=dict(self.on), contents={k: set(v) for k, v in self.holds.items()})
+        return State(location=dict(self.on), contents={k: set(v) for k, v in self.holds.items()})
 
     def ground(
-        self, mention: Mention, state: _State, focus: Sequence[str] = ()
+        self, mention: Mention, state: State, focus: Sequence[str] = ()
     ) -> list[Frame] | Problem:
         """Ground one mention and advance the discourse state (unchanged on a problem).
 
@@ -243,18 +220,18 @@ class Grounder:
         if isinstance(chosen, Problem):
             return chosen
         obj, complements = chosen
-        self._advance(stem, props, obj, complements, state)
+        advance(stem, props, obj, complements, state)
         frames.append(
             Frame(mention.step, f"{stem}.a", self.subject, obj, tuple(complements), mention.text)
         )
         return frames
 
-    def _implied_pick(self, stem, props, obj, state: _State, mention: Mention):
+    def _implied_pick(self, stem, props, obj, state: State, mention: Mention):
         """A pick of ``obj`` when the action needs it held and nothing is held, else ``None``."""
-        pre = _literals(props.get("pre"))
+        pre = parse_literals(props.get("pre"))
         needs_hand = any(lit[1] == "holding" and lit[2] == "?object" for lit in pre)
-        picks = [c for c in sorted(_TAKE_LIKE) if c in self.concepts and c != stem]
-        if not (needs_hand and obj and state.held is None and picks and stem not in _TAKE_LIKE):
+        picks = [c for c in sorted(TAKE_LIKE) if c in self.concepts and c != stem]
+        if not (needs_hand and obj and state.held is None and picks and stem not in TAKE_LIKE):
             return None
         if obj not in self.index.names or not self._fits(
             [lit for lit in pre if lit[1] != "holding"], "?object", obj, state, {}
@@ -266,11 +243,11 @@ class Grounder:
         if isinstance(chosen, Problem):
             return None
         obj, complements = chosen
-        self._advance(pick, pick_props, obj, complements, state)
+        advance(pick, pick_props, obj, complements, state)
         text = f"(implied: {stem} needs {obj} in hand) {mention.text}"
         return Frame(mention.step, f"{pick}.a", self.subject, obj, tuple(complements), text)
 
-    def _entity(self, phrase: str, state: _State, focus: Sequence[str]) -> str | None:
+    def _entity(self, phrase: str, state: State, focus: Sequence[str]) -> str | None:
         words = phrase.lower().split()
         if words and words[-1] in self.lex.pronouns and len(words) == 1:
             return state.last or state.held
@@ -278,7 +255,7 @@ class Grounder:
         return found.entity if found else new_name(self.index, phrase)
 
     # ---------------------------------------------------------------- roles
-    def _holds(self, literal, role: str, value: str, state: _State, bindings: dict) -> bool:
+    def _holds(self, literal, role: str, value: str, state: State, bindings: dict) -> bool:
         negated, name, a, b = literal
         if role not in (a, b):
             return True
@@ -295,11 +272,11 @@ class Grounder:
             return where is None or (where == value) != negated
         return True
 
-    def _fits(self, literals, role: str, value: str, state: _State, bindings: dict) -> bool:
+    def _fits(self, literals, role: str, value: str, state: State, bindings: dict) -> bool:
         return all(self._holds(lit, role, value, state, bindings) for lit in literals)
 
     def _roles(self, stem, props, obj, texts, back, state):
-        pre = _literals(props.get("pre"))
+        pre = parse_literals(props.get("pre"))
         allowed = props.get("complements")
         if not isinstance(allowed, list) or not allowed:  # the KB does not say: plain reading
             complements = [(rels[0], target) for rels, target in texts]
@@ -357,12 +334,12 @@ class Grounder:
         )
 
     def _complement_fits(self, props, pre, relation, target, state, bindings) -> bool:
-        literals = pre + _literals(props.get(f"pre_{relation}"))
+        literals = pre + parse_literals(props.get(f"pre_{relation}"))
         return target != bindings["?object"] and self._fits(
             literals, "?complement", target, state, bindings
         )
 
-    def _may_be_at(self, pre, obj: str, target: str, state: _State) -> bool:
+    def _may_be_at(self, pre, obj: str, target: str, state: State) -> bool:
         """An implicit ``at(?object, ?complement)`` in a receptacle needs the object put there."""
         if not any(lit[1] == "at" and lit[3] == "?complement" for lit in pre):
             return True
@@ -371,7 +348,7 @@ class Grounder:
         is_receptacle = "receptacle" in self.affords.get(target, set())
         return not is_receptacle or obj in state.contents.get(target, set())
 
-    def _container(self, substance: str, obj: str, state: _State) -> str | None:
+    def _container(self, substance: str, obj: str, state: State) -> str | None:
         """The container meant by its content (``dip it in the water`` -> the cup).
 
         The receptacle the object came from or lies in first, then the last receptacle the
@@ -402,7 +379,7 @@ class Grounder:
         return list(dict.fromkeys(ranked))
 
     def _unique(self, props, pre, relation, state, bindings) -> str | None:
-        literals = pre + _literals(props.get(f"pre_{relation}"))
+        literals = pre + parse_literals(props.get(f"pre_{relation}"))
         needs = [lit for lit in literals if lit[1] == "affords" and lit[2] == "?complement"]
         if not needs:
             return None
@@ -413,31 +390,3 @@ class Grounder:
             and self.affords.get(name)
         ]
         return fits[0] if len(fits) == 1 else None
-
-    # ------------------------------------------------------------ discourse
-    def _advance(self, stem, props, obj, complements, state: _State) -> None:
-        target = complements[0][1] if complements else None
-        relation = complements[0][0] if complements else None
-        post = _literals(props.get("post")) + _literals(props.get(f"post_{relation}"))
-        moved = set(state.contents.get(obj, set())) if obj else set()
-        if not post:  # no postconditions in the KB: the concept's name decides
-            if stem in _TAKE_LIKE and obj:
-                post = [(False, "holding", "?object", None)]
-                if target:
-                    post.append((True, "at", "?object", "?complement"))
-            elif stem in _PUT_LIKE and obj:
-                post = [(True, "holding", "?object", None), (False, "at", "?object", "?complement")]
-        values = {"?object": obj, "?complement": target}
-        for negated, name, a, b in post:
-            x, y = values.get(a, a), values.get(b, b) if b else None
-            if name == "holding" and x:
-                state.held = None if negated else x
-            elif name == "at" and x:
-                if negated:
-                    state.origin[x] = state.location.pop(x, y or "")
-                elif y:
-                    state.location[x] = y
-            elif name == "contains" and x and not negated and b == "?contents":
-                state.contents.setdefault(x, set()).update(moved | ({obj} if obj else set()))
-        if obj:
-            state.last = obj
