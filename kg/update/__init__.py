@@ -34,6 +34,13 @@ Example:
     >>> bad = Candidate(Triple("salt.o", "tastes", "mineral.o"), source)
     >>> validate(kb, [bad]).rejected[0].code
     'unknown_relation'
+
+Text to template (paper, section 4.2): :func:`kg.update.howto.read_howto` reads a Markdown or
+JSON how-to; an extractor (:mod:`kg.update.extract`: ``rules``, offline and deterministic, or
+:mod:`kg.update.llm`: any OpenAI-compatible chat server) reads each step's actions;
+:mod:`kg.update.ground` grounds them in the knowledge base; and
+:func:`kg.update.template.update_from_howto` builds the template in SkillKG's form and writes
+it through this core. ``skillkg kb update --howto FILE`` is :mod:`kg.update.cli`.
 """
 
 from kg.update.candidates import (

@@ -59,6 +59,17 @@ def test_bad_options_exit_2(tmp_path):
     assert missing.exit_code == 2 and "no how-to file" in missing.output
 
 
+def test_a_store_that_is_down_exits_2(tmp_path):
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    args = ["kb", "update", "--howto", _file(tmp_path, COLA), "--kb", f"bolt://127.0.0.1:{port}"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2 and "Traceback" not in result.output
+
+
 def test_llm_extractor_from_the_cli(tmp_path):
     path = _file(tmp_path, COLA)
     with serve(recorded("pour_cola")) as server:
