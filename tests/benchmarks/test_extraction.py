@@ -153,3 +153,22 @@ def test_the_loop_closes_in_physics():
     result = run_template(str(path), [0])
     assert result["extracted"][0]["success"] == result["catalogue"][0]["success"] is True
     assert result["extracted"][0]["sequence"] == result["catalogue"][0]["sequence"]
+
+
+def test_rules_beat_the_baseline_on_the_corpus():
+    import os
+
+    from tests.conftest import REPO_ROOT
+
+    root = REPO_ROOT.parent / "shared" / "datasets" / "wikihow-fg"
+    if not (root / "data").is_dir():
+        if os.environ.get("CI"):
+            pytest.fail(f"wikiHow-FG not found at {root}")
+        pytest.skip(f"wikiHow-FG not found at {root}")
+    articles = load_articles(root)
+    rules = score_articles(articles, rules_predictor())["all"]
+    baseline = score_articles(articles, first_word_predictor())["all"]
+    assert len(articles) == 90 and sum(len(a.steps) for a in articles) == 641
+    assert rules["actions"]["f1"] > baseline["actions"]["f1"] + 0.05
+    assert rules["pairs"]["f1"] > baseline["pairs"]["f1"] + 0.15
+    assert 0.55 < baseline["actions_raw_tokens"]["f1"] < 0.65  # the "about 0.60"
