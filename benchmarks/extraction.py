@@ -154,7 +154,11 @@ def run(
         from benchmarks.extraction_physics import run_loop, summarise
         from kg.update.corpus import corpus_paths
 
-        results = run_loop(corpus_paths(), list(seeds), workers)
+        from tqdm import tqdm
+
+        paths = corpus_paths()
+        with tqdm(total=len(paths), desc="physics", unit="template", leave=False) as bar:
+            results = run_loop(paths, list(seeds), workers, progress=bar.update)
         report["physics"] = {"seeds": list(seeds), **summarise(results, exact)}
         won = report["physics"]["extracted"]
         progress(f"physics: extracted {won['success']}/{won['episodes']} succeed")
