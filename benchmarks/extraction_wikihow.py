@@ -121,7 +121,7 @@ def rules_predictor(lexicon: Lexicon | None = None) -> Callable[[Article], list[
 def first_word_predictor(lexicon: Lexicon | None = None) -> Callable[[Article], list[Prediction]]:
     """The baseline: first word = action, next content word = its object (``Targ``)."""
     lex = lexicon or default_lexicon()
-    function_words = lex.closed | lex.preverbs | lex.particles
+    function_words = lex.closed | lex.preverbs
 
     def predict(article: Article) -> list[Prediction]:
         out = []
