@@ -151,10 +151,10 @@ def run(
     if extractor is not None:
         report["make_drink"][extractor.name] = _make_drink(extractor)[0]
     if physics:
+        from tqdm import tqdm
+
         from benchmarks.extraction_physics import run_loop, summarise
         from kg.update.corpus import corpus_paths
-
-        from tqdm import tqdm
 
         paths = corpus_paths()
         with tqdm(total=len(paths), desc="physics", unit="template", leave=False) as bar:
