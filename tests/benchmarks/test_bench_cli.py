@@ -16,7 +16,8 @@ from benchmarks.cli import app
 runner = CliRunner()
 
 COMMANDS = (
-    "alignment", "env-speed", "evaluator-speed", "kb-query", "link-prediction", "oracle",
+    "alignment", "env-speed", "evaluator-speed", "extraction", "kb-query", "link-prediction",
+    "oracle",
     "physics-speed", "rl", "skill-transfer",
 )  # fmt: skip
 
