@@ -23,7 +23,8 @@ def run(repeats: int = 5, threads: int = 2) -> list[dict[str, object]]:
     import torch  # imported here: ``skillkg`` starts without torch
     from torch import Tensor
 
-    from kg.evaluation.ranking import PrecomputedScorer, evaluate
+    from kg.evaluation.ranking import evaluate
+    from kg.evaluation.scorers import PrecomputedScorer
 
     torch.set_num_threads(threads)
     num_e, num_r, n, dim = 3064, 18, 13148, 200

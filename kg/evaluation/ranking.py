@@ -18,54 +18,41 @@ answer ids); per batch the raw counts are taken over the dense score matrix and 
 contributions of the filtered candidates are gathered and subtracted with ``index_add``.
 There is no Python loop per query.
 
+:func:`evaluate` ranks one set of triples once. :class:`RankingEvaluator` checks the triples and
+builds the filter once and ranks any number of scorers with it: early stopping during training
+(:func:`agents.kge.train_kge`) calls its :meth:`~RankingEvaluator.mrr` every few epochs, so
+the number it stops on is the reported protocol itself.
+
 Example:
     >>> import torch
+    >>> from kg.evaluation.scorers import PrecomputedScorer
     >>> scores = torch.tensor([[0.1, 0.9, 0.5]])
     >>> triples = torch.tensor([[0, 0, 2]])
     >>> scorer = PrecomputedScorer(triples, tail_scores=scores, head_scores=scores)
     >>> res = evaluate(scorer, triples, num_entities=3)
     >>> res.metrics(side="tail", setting="raw")["mr"]
     2.0
+    >>> round(RankingEvaluator(triples, num_entities=3).mrr(scorer), 4)  # (1/2 + 1/3) / 2
+    0.4167
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Protocol, runtime_checkable
 
 import torch
 from torch import Tensor
 
 from kg.evaluation.metrics import RankingResult
-from kg.evaluation.scorers import PrecomputedScorer, TripleScorer
+from kg.evaluation.scorers import LinkScorer
 from kg.evaluation.triples import check_triples
 
-__all__ = [
-    "FilterIndex",
-    "LinkScorer",
-    "PrecomputedScorer",
-    "RankingResult",
-    "TripleScorer",
-    "evaluate",
-]
+__all__ = ["FilterIndex", "LinkScorer", "RankingEvaluator", "RankingResult", "evaluate"]
 
 #: ``score_tails(h_ids[b], r_ids[b]) -> scores[b, num_entities]`` over all tails.
 TailScoreFn = Callable[[Tensor, Tensor], Tensor]
 #: ``score_heads(r_ids[b], t_ids[b]) -> scores[b, num_entities]`` over all heads.
 HeadScoreFn = Callable[[Tensor, Tensor], Tensor]
-
-
-@runtime_checkable
-class LinkScorer(Protocol):
-    """Anything that scores all candidate tails and all candidate heads of a batch."""
-
-    def score_tails(self, heads: Tensor, relations: Tensor) -> Tensor:
-        """Scores ``[b, num_entities]`` of ``(heads[i], relations[i], e)`` for every ``e``."""
-        ...
-
-    def score_heads(self, relations: Tensor, tails: Tensor) -> Tensor:
-        """Scores ``[b, num_entities]`` of ``(e, relations[i], tails[i])`` for every ``e``."""
-        ...
 
 
 class FilterIndex:
@@ -197,6 +184,103 @@ def _rank_side(
     return [torch.cat(p).to(torch.float64) for p in zip(*parts, strict=True)]
 
 
+def _positive_int(value: object, name: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"{name} must be a positive int, got {value!r}")
+
+
+def _score_functions(
+    scorer: LinkScorer | TailScoreFn, score_heads: HeadScoreFn | None
+) -> tuple[TailScoreFn, HeadScoreFn]:
+    if isinstance(scorer, LinkScorer):
+        return scorer.score_tails, scorer.score_heads
+    if callable(scorer):
+        if score_heads is None:
+            raise ValueError(
+                "scorer is a plain tail-scoring function: pass score_heads=(r_ids, t_ids) -> "
+                "[b, num_entities] too (both sides are always evaluated)"
+            )
+        return scorer, score_heads
+    raise ValueError(f"scorer must be a LinkScorer or a callable, got {type(scorer)}")
+
+
+class RankingEvaluator:
+    """The ranking of one set of triples, prepared once, run on any number of scorers.
+
+    The triples are checked and the filter indices of both sides are built at construction;
+    :meth:`evaluate` then only scores and counts. Arguments as :func:`evaluate`.
+
+    Raises:
+        ValueError: On bad ids, shapes or sizes.
+    """
+
+    def __init__(
+        self,
+        triples: Tensor,
+        num_entities: int,
+        filter_triples: Tensor | None = None,
+        batch_size: int = 512,
+        *,
+        num_relations: int | None = None,
+        device: torch.device | str | None = None,
+    ) -> None:
+        _positive_int(num_entities, "num_entities")
+        _positive_int(batch_size, "batch_size")
+        if num_relations is not None:
+            _positive_int(num_relations, "num_relations")
+        self.triples = check_triples(triples, "triples", num_entities, False, num_relations)
+        known = None
+        if filter_triples is not None:
+            known = check_triples(filter_triples, "filter_triples", num_entities, True,
+                                  num_relations)  # fmt: skip
+            known = torch.cat([known, self.triples])
+        if num_relations is None:
+            num_relations = int((self.triples if known is None else known)[:, 1].max()) + 1
+        self.num_entities, self.num_relations = num_entities, num_relations
+        self.batch_size, self.device = batch_size, device
+        #: Filter index per side (``None``: no filter, raw ranks only).
+        self.indices: dict[str, FilterIndex | None] = {
+            side: None if known is None else FilterIndex(known, num_relations, side)
+            for side in ("head", "tail")
+        }
+
+    def evaluate(
+        self, scorer: LinkScorer | TailScoreFn, *, score_heads: HeadScoreFn | None = None
+    ) -> RankingResult:
+        """Rank every head and tail of the triples with ``scorer`` (see :func:`evaluate`).
+
+        Raises:
+            ValueError: On a bad scorer, or scores of the wrong shape, dtype or NaN.
+        """
+        functions = dict(zip(("tail", "head"), _score_functions(scorer, score_heads), strict=True))
+        filtered = self.indices["tail"] is not None
+        settings = ("raw", "filtered") if filtered else ("raw",)
+        ranks: dict[tuple[str, str, str], Tensor] = {}
+        with torch.inference_mode():
+            for side in ("head", "tail"):
+                counts = _rank_side(functions[side], self.triples, side, self.indices[side],
+                                    self.num_entities, self.batch_size, self.device)  # fmt: skip
+                for i, setting in enumerate(settings):
+                    opt, pes = counts[2 * i], counts[2 * i + 1]
+                    ranks[(setting, side, "optimistic")] = opt
+                    ranks[(setting, side, "pessimistic")] = pes
+                    ranks[(setting, side, "realistic")] = 0.5 * (opt + pes)
+        return RankingResult(
+            ranks=ranks,
+            relations=self.triples[:, 1].clone(),
+            num_entities=self.num_entities,
+            num_relations=self.num_relations,
+        )
+
+    def mrr(self, scorer: LinkScorer) -> float:
+        """The headline MRR of ``scorer``, the number early stopping maximises.
+
+        Both sides, realistic ranks, filtered (raw when no filter was given).
+        """
+        setting = "filtered" if self.indices["tail"] is not None else "raw"
+        return float(self.evaluate(scorer).metrics("both", "realistic", setting)["mrr"])
+
+
 def evaluate(
     scorer: LinkScorer | TailScoreFn,
     triples: Tensor,
@@ -233,48 +317,7 @@ def evaluate(
     Raises:
         ValueError: On bad ids, shapes, sizes, or scores of the wrong shape, dtype or NaN.
     """
-    if isinstance(num_entities, bool) or not isinstance(num_entities, int) or num_entities < 1:
-        raise ValueError(f"num_entities must be a positive int, got {num_entities!r}")
-    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
-        raise ValueError(f"batch_size must be a positive int, got {batch_size!r}")
-    if num_relations is not None and (isinstance(num_relations, bool) or num_relations < 1):
-        raise ValueError(f"num_relations must be a positive int, got {num_relations!r}")
-    if isinstance(scorer, LinkScorer):
-        tail_fn, head_fn = scorer.score_tails, scorer.score_heads
-    elif callable(scorer):
-        if score_heads is None:
-            raise ValueError(
-                "scorer is a plain tail-scoring function: pass score_heads=(r_ids, t_ids) -> "
-                "[b, num_entities] too (both sides are always evaluated)"
-            )
-        tail_fn, head_fn = scorer, score_heads
-    else:
-        raise ValueError(f"scorer must be a LinkScorer or a callable, got {type(scorer)}")
-    triples = check_triples(triples, "triples", num_entities, allow_empty=False)
-    known = None
-    if filter_triples is not None:
-        known = check_triples(filter_triples, "filter_triples", num_entities, allow_empty=True)
-        known = torch.cat([known, triples])
-    max_rel = int((triples if known is None else known)[:, 1].max()) + 1
-    if num_relations is None:
-        num_relations = max_rel
-    elif num_relations < max_rel:
-        raise ValueError(f"relation id {max_rel - 1} is out of range [0, {num_relations})")
-
-    ranks: dict[tuple[str, str, str], Tensor] = {}
-    settings = ("raw",) if known is None else ("raw", "filtered")
-    with torch.inference_mode():
-        for side, fn in (("head", head_fn), ("tail", tail_fn)):
-            index = None if known is None else FilterIndex(known, num_relations, side)
-            counts = _rank_side(fn, triples, side, index, num_entities, batch_size, device)
-            for i, setting in enumerate(settings):
-                opt, pes = counts[2 * i], counts[2 * i + 1]
-                ranks[(setting, side, "optimistic")] = opt
-                ranks[(setting, side, "pessimistic")] = pes
-                ranks[(setting, side, "realistic")] = 0.5 * (opt + pes)
-    return RankingResult(
-        ranks=ranks,
-        relations=triples[:, 1].clone(),
-        num_entities=num_entities,
-        num_relations=num_relations,
-    )
+    _score_functions(scorer, score_heads)  # a bad scorer is named before the triples
+    evaluator = RankingEvaluator(triples, num_entities, filter_triples, batch_size,
+                                 num_relations=num_relations, device=device)  # fmt: skip
+    return evaluator.evaluate(scorer, score_heads=score_heads)

@@ -1,21 +1,44 @@
-"""Adapters that give any model the :class:`~kg.evaluation.ranking.LinkScorer` interface.
+"""The scorer protocol the evaluator ranks with, and adapters that give a model it.
 
-* :class:`TripleScorer` wraps a model that only scores triples elementwise (PyG ``KGEModel``).
+* :class:`LinkScorer`: the protocol, ``score_tails`` and ``score_heads`` over all entities
+  (the embedding models of :mod:`agents.kge` implement it directly).
+* :class:`ElementwiseScorer` wraps a model that only scores triples elementwise (PyG
+  ``KGEModel``).
 * :class:`PrecomputedScorer` serves stored score matrices (used in tests and fixtures).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Protocol, runtime_checkable
 
 import torch
 from torch import Tensor
 
 from kg.evaluation.triples import check_triples
 
+__all__ = ["ElementwiseScorer", "LinkScorer", "PrecomputedScorer"]
 
-class TripleScorer:
-    """Adapter for models that only score triples elementwise (e.g. PyG ``KGEModel``).
+
+@runtime_checkable
+class LinkScorer(Protocol):
+    """Anything that scores all candidate tails and all candidate heads of a batch.
+
+    Higher scores are better. :func:`kg.evaluation.ranking.evaluate` calls both methods with
+    ``[b]`` long id tensors, under ``torch.inference_mode``.
+    """
+
+    def score_tails(self, heads: Tensor, relations: Tensor) -> Tensor:
+        """Scores ``[b, num_entities]`` of ``(heads[i], relations[i], e)`` for every ``e``."""
+        ...
+
+    def score_heads(self, relations: Tensor, tails: Tensor) -> Tensor:
+        """Scores ``[b, num_entities]`` of ``(e, relations[i], tails[i])`` for every ``e``."""
+        ...
+
+
+class ElementwiseScorer:
+    """A :class:`LinkScorer` for models that only score triples elementwise (PyG ``KGEModel``).
 
     Args:
         score_hrt: ``score_hrt(h[k], r[k], t[k]) -> scores[k]`` (higher = better).

@@ -1,12 +1,24 @@
-"""Validation of ``[n, 3]`` id tensors of ``(head, relation, tail)`` triples."""
+"""Validation of ``[n, 3]`` id tensors of ``(head, relation, tail)`` triples.
+
+One check serves the evaluator (:mod:`kg.evaluation.ranking`) and training
+(:func:`agents.kge.train_kge`), so a bad id reads the same wherever it is caught.
+"""
 
 from __future__ import annotations
 
 import torch
 from torch import Tensor
 
+__all__ = ["check_triples"]
 
-def check_triples(triples: Tensor, name: str, num_entities: int, allow_empty: bool) -> Tensor:
+
+def check_triples(
+    triples: Tensor,
+    name: str,
+    num_entities: int,
+    allow_empty: bool,
+    num_relations: int | None = None,
+) -> Tensor:
     """Validate a ``[n, 3]`` tensor of ``(h, r, t)`` ids and return it as a CPU long tensor.
 
     Args:
@@ -14,6 +26,8 @@ def check_triples(triples: Tensor, name: str, num_entities: int, allow_empty: bo
         name: Argument name used in error messages.
         num_entities: Entity ids must lie in ``[0, num_entities)``.
         allow_empty: Whether ``n == 0`` is accepted.
+        num_relations: Relation ids must lie in ``[0, num_relations)``; ``None``: only
+            negative relation ids are rejected.
 
     Returns:
         The triples as a contiguous ``torch.long`` CPU tensor.
@@ -27,18 +41,22 @@ def check_triples(triples: Tensor, name: str, num_entities: int, allow_empty: bo
     if triples.dtype.is_floating_point or triples.dtype.is_complex or triples.dtype == torch.bool:
         raise ValueError(f"{name} must hold integer ids, got dtype {triples.dtype}")
     if triples.shape[0] == 0 and not allow_empty:
-        raise ValueError(f"{name} is empty: there is nothing to evaluate")
+        raise ValueError(f"{name} is empty: it holds no triples")
     triples = triples.to(device="cpu", dtype=torch.long).contiguous()
-    if triples.numel():
-        for col, what, bound in ((0, "head", num_entities), (2, "tail", num_entities)):
-            bad = (triples[:, col] < 0) | (triples[:, col] >= bound)
-            if bool(bad.any()):
-                i = int(bad.nonzero()[0, 0])
-                raise ValueError(
-                    f"{name}[{i}] has {what} id {int(triples[i, col])} out of range "
-                    f"[0, {bound}) (num_entities={num_entities}); {int(bad.sum())} such row(s)"
-                )
-        if bool((triples[:, 1] < 0).any()):
-            i = int((triples[:, 1] < 0).nonzero()[0, 0])
-            raise ValueError(f"{name}[{i}] has negative relation id {int(triples[i, 1])}")
+    if not triples.numel():
+        return triples
+    columns = ((0, "head", num_entities, "num_entities"), (1, "relation", num_relations,
+               "num_relations"), (2, "tail", num_entities, "num_entities"))  # fmt: skip
+    for col, what, bound, label in columns:
+        bad = triples[:, col] < 0
+        if bound is not None:
+            bad |= triples[:, col] >= bound
+        if bool(bad.any()):
+            i = int(bad.nonzero()[0, 0])
+            where = f"{name}[{i}] has {what} id {int(triples[i, col])}"
+            if bound is None:
+                raise ValueError(f"{where}: relation ids must be >= 0")
+            raise ValueError(
+                f"{where} out of range [0, {bound}) ({label}={bound}); {int(bad.sum())} such row(s)"
+            )
     return triples

@@ -11,13 +11,8 @@ import pytest
 import torch
 
 from kg.evaluation.metrics import METRICS, METRICS_BY_KEY, compute_metrics
-from kg.evaluation.ranking import (
-    FilterIndex,
-    LinkScorer,
-    PrecomputedScorer,
-    TripleScorer,
-    evaluate,
-)
+from kg.evaluation.ranking import FilterIndex, RankingEvaluator, evaluate
+from kg.evaluation.scorers import ElementwiseScorer, LinkScorer, PrecomputedScorer
 
 FIXTURE = Path(__file__).parent / "data" / "pykeen_reference.npz"
 
@@ -241,13 +236,13 @@ def distmult(num_e=20, num_r=3, dim=8):
     return ent, rel
 
 
-def test_triple_scorer_adapter_matches_dense():
+def test_elementwise_scorer_adapter_matches_dense():
     ent, rel = distmult()
 
     def score_hrt(h, r, t):
         return (ent[h] * rel[r] * ent[t]).sum(-1)
 
-    adapter = TripleScorer(score_hrt, num_entities=20, max_pairs=50)  # forces chunks
+    adapter = ElementwiseScorer(score_hrt, num_entities=20, max_pairs=50)  # forces chunks
     assert isinstance(adapter, LinkScorer)
     h, r, t = torch.tensor([0, 5, 7]), torch.tensor([0, 2, 1]), torch.tensor([3, 3, 19])
     torch.testing.assert_close(adapter.score_tails(h, r), (ent[h] * rel[r]) @ ent.T)
@@ -277,7 +272,7 @@ def test_precomputed_scorer_checks():
     [
         (torch.tensor([[0, 0, 5]]), r"triples\[0\] has tail id 5 out of range \[0, 5\)"),
         (torch.tensor([[-1, 0, 2]]), r"triples\[0\] has head id -1 out of range"),
-        (torch.tensor([[0, -2, 2]]), "negative relation id -2"),
+        (torch.tensor([[0, -2, 2]]), r"triples\[0\] has relation id -2: relation ids must be >= 0"),
         (torch.zeros(0, 3, dtype=torch.long), "triples is empty"),
         (torch.tensor([[0, 0]]), r"must have shape \[n, 3\] \(h, r, t\), got \(1, 2\)"),
         (torch.tensor([0, 0, 2]), r"must have shape \[n, 3\]"),
@@ -298,7 +293,9 @@ def test_bad_arguments():
         evaluate(scorer, TEST, 0)
     with pytest.raises(ValueError, match="batch_size must be a positive int"):
         evaluate(scorer, TEST, 5, batch_size=0)
-    with pytest.raises(ValueError, match=r"relation id 1 is out of range \[0, 1\)"):
+    with pytest.raises(
+        ValueError, match=r"filter_triples\[3\] has relation id 1 out of range \[0, 1\)"
+    ):
         evaluate(scorer, TEST, 5, filter_triples=KNOWN, num_relations=1)
     with pytest.raises(ValueError, match="pass score_heads"):
         evaluate(lambda h, r: TAIL_ROW, TEST, 5)
@@ -346,3 +343,36 @@ def test_filter_index_lookup():
     assert index.offsets.tolist() == [0, 2, 3]
     rows, cols = index.lookup(torch.tensor([0, 5, 1]), torch.tensor([3, 2, 0]))
     assert rows.tolist() == [0, 1] and cols.tolist() == [1, 0]
+
+
+def test_prepared_evaluator_ranks_like_evaluate_for_every_scorer():
+    ent, rel = distmult(num_e=20, num_r=3)
+    gen = torch.Generator().manual_seed(2)
+    triples = torch.stack([torch.randint(20, (40,), generator=gen),
+                           torch.randint(3, (40,), generator=gen),
+                           torch.randint(20, (40,), generator=gen)], 1)  # fmt: skip
+    evaluation, known = triples[:15], triples[15:]
+    evaluator = RankingEvaluator(evaluation, 20, known, batch_size=4)
+    for scale in (1.0, -1.0, 0.0):  # three scorers, the last one all ties
+
+        def tails(h, r, s=scale):
+            return s * (ent[h] * rel[r]) @ ent.T
+
+        def heads(r, t, s=scale):
+            return s * (ent[t] * rel[r]) @ ent.T
+
+        expected = evaluate(tails, evaluation, 20, known, score_heads=heads)
+        got = evaluator.evaluate(tails, score_heads=heads)
+        for key, ranks in expected.ranks.items():
+            assert torch.equal(got.ranks[key], ranks), key
+        adapter = ElementwiseScorer(
+            lambda h, r, t, s=scale: s * (ent[h] * rel[r] * ent[t]).sum(-1), 20
+        )
+        assert evaluator.mrr(adapter) == pytest.approx(expected.metrics()["mrr"], abs=1e-12)
+    all_ties = evaluator.evaluate(lambda h, r: torch.zeros(h.numel(), 20),
+                                  score_heads=lambda r, t: torch.zeros(t.numel(), 20))  # fmt: skip
+    assert bool((all_ties.get_ranks() > 1).all())  # a tie is never counted as a win
+    raw_only = RankingEvaluator(evaluation, 20)
+    assert raw_only.mrr(adapter) == pytest.approx(
+        evaluate(adapter, evaluation, 20).metrics(setting="raw")["mrr"]
+    )
