@@ -5,20 +5,16 @@ possibly never seen in a template) and the list of prior templates, it chooses o
 the knowledge base then transfers that prior's action sequence to the new task's objects
 (:func:`kg.transfer.transfer`). Evaluation lives in ``benchmarks``, never here.
 
-Embedding agents also score triples ``(h, r, t)`` (:class:`TripleScorer`), which the
-link-prediction benchmark ranks.
+The embedding agents' models also score triples ``(h, r, t)``: they implement
+:class:`kg.evaluation.scorers.LinkScorer`, which the link-prediction benchmark ranks.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from kg.store import KnowledgeBase
-
-if TYPE_CHECKING:
-    from torch import Tensor
 
 
 class Agent(ABC):
@@ -61,19 +57,3 @@ class Agent(ABC):
             raise ValueError(f"{self.name}: {len(values)} scores for {len(priors)} priors")
         best = max(range(len(priors)), key=lambda i: (values[i], -i))
         return priors[best]
-
-
-@runtime_checkable
-class TripleScorer(Protocol):
-    """An embedding model that scores all tails and all heads of a batch of queries.
-
-    This is the protocol :func:`kg.evaluation.ranking.evaluate` ranks with.
-    """
-
-    def score_tails(self, heads: Tensor, relations: Tensor) -> Tensor:
-        """Scores ``[b, num_entities]`` of ``(heads[i], relations[i], e)`` for every ``e``."""
-        ...
-
-    def score_heads(self, relations: Tensor, tails: Tensor) -> Tensor:
-        """Scores ``[b, num_entities]`` of ``(e, relations[i], tails[i])`` for every ``e``."""
-        ...

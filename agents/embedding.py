@@ -26,8 +26,9 @@ templates (:mod:`agents.choice_selection`) and keeps the table in
 :attr:`EmbeddingAgent.choice_selection`. Given weights are used as they are (no selection).
 
 Early stopping uses a held-out slice of the knowledge base's triples
-(:func:`agents.kge.validation.split_validation`) and the compact filtered MRR of
-:mod:`agents.kge.validation`; the held-out triples are not trained on.
+(:func:`agents.kge.split_validation`; they are not trained on) and the filtered validation
+MRR of the project's one evaluator (:class:`kg.evaluation.ranking.RankingEvaluator`), the
+protocol the link-prediction benchmark reports.
 
 Example:
     >>> from kg.makedrink import build_make_drink_kb
@@ -57,22 +58,25 @@ from agents.choice_selection import (
 )
 from agents.kge.configs import CONFIGS, KGEConfig
 from agents.kge.neighbourhood import Paths, neighbourhood_distance, relation_paths
-from agents.kge.training import History, load_checkpoint, save_checkpoint, train_kge
-from agents.kge.validation import filtered_mrr, split_validation
+from agents.kge.training import (
+    History,
+    load_checkpoint,
+    save_checkpoint,
+    split_validation,
+    train_kge,
+)
 from kg.errors import StoreError
+from kg.evaluation.ranking import RankingEvaluator
 from kg.schema import RELATIONS
 from kg.store import KnowledgeBase
 from kg.store.export import GraphIndex
+from kg.transfer import task_objects
 
 __all__ = ["EmbeddingAgent"]
 
 
 def _task_objects(kb: KnowledgeBase, task: str) -> list[str]:
-    """The objects of a task (``kg.transfer.task_objects``; ``object`` edges as a fallback)."""
-    try:
-        from kg.transfer import task_objects
-    except ImportError:  # pragma: no cover - kg.transfer is part of the project
-        return kb.neighbours(task, "object") if kb.has_entity(task) else []
+    """The objects of a task (:func:`kg.transfer.task_objects`; none for an unknown task)."""
     try:
         return task_objects(kb, task)
     except StoreError:
@@ -87,7 +91,7 @@ class EmbeddingAgent(Agent):
         config: Training hyperparameters; default ``CONFIGS[model]()``.
         seed: Seed of the validation slice and of training.
         valid_fraction: Share of the triples held out for early stopping (0: none; then
-            training runs for ``config.epochs`` or its time budget on every triple).
+            training runs ``config.epochs`` epochs on every triple).
         object_weight: Weight of the objects' neighbourhood distance in the score (0: off).
         type_weight: Weight of the tasks' non-object neighbourhood distance (task type).
         node_weight: Weight of the distance between the two task nodes' own embeddings.
@@ -164,18 +168,18 @@ class EmbeddingAgent(Agent):
             np.stack([index.edge_index[0], index.edge_type, index.edge_index[1]], 1)
         )
         train, valid = split_validation(triples, self.valid_fraction, seed=self.seed)
-        num_entities = len(index.names)
-
-        def validate(model: torch.nn.Module) -> float:
-            return filtered_mrr(model, valid, triples, num_entities)
-
+        num_entities, num_relations = len(index.names), len(RELATIONS)
+        validate = None
+        if valid.shape[0]:  # filtered with every triple of the knowledge base
+            validate = RankingEvaluator(valid, num_entities, triples,
+                                        num_relations=num_relations).mrr  # fmt: skip
         self.model, self.history = train_kge(
             self.name,
             train,
             num_entities,
-            len(RELATIONS),
+            num_relations,
             self.config,
-            validate=validate if valid.shape[0] else None,
+            validate=validate,
             seed=self.seed,
         )
         self._set_index(index.names)

@@ -3,8 +3,9 @@
 Models (PyG ``nn.kge`` style: ``forward`` scores triples, ``score_tails`` / ``score_heads``
 score all candidates): :class:`TransE`, :class:`DistMult`, :class:`RGCN`, and the LINE-BFS
 graph embedding of the paper (:class:`LineBFS`), whose embeddings initialise TransE.
-:func:`train_kge` trains any of them on id triples; the caller's ``validate`` drives early
-stopping (agents use :func:`filtered_mrr`, the benchmark its own evaluator).
+:func:`train_kge` trains any of them on id triples within an epoch budget; early stopping
+maximises the caller's ``validate``, the validation MRR of the project's one evaluator
+(:meth:`kg.evaluation.ranking.RankingEvaluator.mrr`) for the agents and the benchmark alike.
 
 Example:
     >>> import torch
@@ -31,12 +32,11 @@ from agents.kge.training import (
     EpochRecord,
     History,
     build_model,
-    check_id_triples,
     load_checkpoint,
     save_checkpoint,
+    split_validation,
     train_kge,
 )
-from agents.kge.validation import filtered_mrr, split_validation
 from kg.embedding.line_bfs import (
     CdfSampler,
     LineBFS,
@@ -65,9 +65,7 @@ __all__ = [
     "TransEConfig",
     "bfs_contexts",
     "build_model",
-    "check_id_triples",
     "config_from_dict",
-    "filtered_mrr",
     "fit_line_bfs",
     "load_checkpoint",
     "negative_sampler",

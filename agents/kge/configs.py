@@ -1,7 +1,15 @@
 """Typed hyperparameters of the link-prediction models (CleanRL-style dataclasses).
 
-The defaults are tuned on the validation triples of the SkillKG paper split for about 60 s
-of training per seed on two CPU cores.
+How each default was selected (never on test triples) is recorded in :data:`SELECTION`, which
+the link-prediction benchmark copies into its reports:
+
+* the model hyperparameters (size, learning rate, batch, label smoothing, dropout, early
+  stopping's ``eval_every`` and ``patience``) were tuned by hand on the validation triples of
+  the SkillKG paper split;
+* the budgets are counted in epochs and edge samples, never in seconds, and were selected on
+  validation triples by ``skillkg bench link-prediction-budget`` (its report:
+  ``results/link_prediction/budget.json``);
+* ``max_seconds`` is a safety net, about 10x the longest training expected, not a budget.
 """
 
 from __future__ import annotations
@@ -13,6 +21,7 @@ from kg.embedding.line_bfs import LineBFSConfig
 
 __all__ = [
     "CONFIGS",
+    "SELECTION",
     "DistMultConfig",
     "KGEConfig",
     "LineBFSTransEConfig",
@@ -28,7 +37,8 @@ class KGEConfig:
 
     Attributes:
         dim: Embedding size.
-        epochs: Most passes over the training triples.
+        epochs: The epoch budget: most passes over the training triples (early stopping
+            usually ends training before it).
         batch_size: Triples per step (each gives a tail and a head query).
         lr: Adam learning rate.
         objective: ``"1-n"`` (cross-entropy over all entities) or ``"margin"`` (PyG's
@@ -42,7 +52,9 @@ class KGEConfig:
         eval_every: Epochs between validations.
         patience: Validations without improvement before stopping.
         plateau_factor: Learning-rate factor after each validation without improvement.
-        time_budget: Seconds of training after which it stops (best state restored).
+        max_seconds: Safety net, not a budget: wall-clock seconds after which training stops
+            (best state restored, ``History.stopped == "time"``, reported by the benchmark);
+            ``None``: no limit. About 10x the longest expected training.
         num_threads: Torch threads while training (tiny ops are slower on more threads).
         progress: Show a tqdm progress bar.
     """
@@ -61,7 +73,7 @@ class KGEConfig:
     eval_every: int = 5
     patience: int = 6
     plateau_factor: float = 1.0
-    time_budget: float = 55.0
+    max_seconds: float | None = 7200.0
     num_threads: int = 1
     progress: bool = False
 
@@ -73,6 +85,8 @@ class KGEConfig:
             raise ValueError(f"objective must be '1-n' or 'margin', got {self.objective!r}")
         if not 0.0 < self.plateau_factor <= 1.0:
             raise ValueError(f"plateau_factor must lie in (0, 1], got {self.plateau_factor}")
+        if self.max_seconds is not None and not self.max_seconds > 0:
+            raise ValueError(f"max_seconds must be > 0 or None, got {self.max_seconds}")
         if not 0.0 <= self.label_smoothing < 1.0:
             raise ValueError(f"label_smoothing must lie in [0, 1), got {self.label_smoothing}")
 
@@ -131,6 +145,25 @@ class LineBFSTransEConfig(TransEConfig):
         if isinstance(self.line, dict):
             self.line = LineBFSConfig(**self.line)
 
+
+#: The command that selected the budgets, and its report.
+BUDGET_COMMAND = (
+    "skillkg bench link-prediction-budget --splits make-drink,paper --seeds 3 --max-epochs 1000 "
+    "--line-samples 250000,500000,1000000,2000000 (report: results/link_prediction/budget.json)"
+)
+
+#: How the defaults were selected, per model (``"*"``: the rule shared by every model).
+SELECTION: dict[str, str] = {
+    "hyperparameters": "dim, lr, batch_size, label_smoothing, dropout, eval_every and patience "
+    "tuned by hand on the validation triples of the SkillKG paper split (never on test)",
+    "*": "epochs: the smallest multiple of 50 >= 1.25 x the latest best-validation epoch over "
+    "3 seeds on the make-drink and paper splits' validation triples; early stopping on valid "
+    "MRR (eval_every, patience) ends training before it; selected by " + BUDGET_COMMAND,
+    "line-bfs": "epochs: as every model (at the selected pretraining budget); line.samples: "
+    "the smallest LINE-BFS pretraining budget whose validation MRR (mean over the make-drink "
+    "and paper splits, 3 seeds) is within 0.002 of the best one tried; selected by "
+    + BUDGET_COMMAND,
+}
 
 #: Model name -> its config class.
 CONFIGS: dict[str, type[KGEConfig]] = {

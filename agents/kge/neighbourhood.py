@@ -73,7 +73,6 @@ def neighbourhood_distance(
     paths_a: Mapping[tuple[str, ...], frozenset[str]],
     paths_b: Mapping[tuple[str, ...], frozenset[str]],
     vector: Callable[[str], Tensor | None],
-    skip_self: bool = False,
 ) -> float | None:
     """Mean over shared relation paths of the Chamfer distance from ``a``'s set to ``b``'s.
 
@@ -82,14 +81,13 @@ def neighbourhood_distance(
         paths_b: The second entity's.
         vector: Entity name -> embedding ``[d]``, or ``None`` for an entity without one
             (it is left out of its set).
-        skip_self: Leave out the path ``()`` (the entities' own embeddings).
 
     Returns:
         The distance, or ``None`` when no path has embedded entities on both sides.
     """
     distances = []
     for path, members in sorted(paths_a.items()):
-        if (skip_self and not path) or path not in paths_b:
+        if path not in paths_b:
             continue
         a = [v for v in map(vector, sorted(members)) if v is not None]
         b = [v for v in map(vector, sorted(paths_b[path])) if v is not None]

@@ -2,11 +2,17 @@
 
 One trainer for every model: seeded mini-batches, Adam, and either the 1-N cross-entropy
 ("1vsAll": a softmax over all tails of ``(h, r, ?)`` and over all heads of ``(?, r, t)``,
-with label smoothing) or PyG's margin-ranking loss over random negatives. Every
-``eval_every`` epochs the caller's ``validate(model) -> float`` (a validation MRR) is called;
-training stops after ``patience`` evaluations without improvement or when the time budget
-is spent, and the best state is restored. Evaluation code stays with the caller: the
-benchmark passes its own ``validate``; agents use :mod:`agents.kge.validation`.
+with label smoothing) or PyG's margin-ranking loss over random negatives.
+
+Budgets are counted in epochs, never in seconds, so the same seed gives the same model on any
+machine: training runs at most ``config.epochs`` epochs; every ``eval_every`` epochs the
+caller's ``validate(model) -> float`` (a validation MRR, e.g.
+:meth:`kg.evaluation.ranking.RankingEvaluator.mrr`) is called, training stops after
+``patience`` evaluations without improvement, and the best state is restored.
+``config.max_seconds`` is only a safety net against a run gone wrong: when it fires the
+history says so (``stopped == "time"``) and the result depends on the machine.
+:func:`split_validation` holds out the triples early stopping validates on when no validation
+split is given (the embedding agents use it on a knowledge base's triples).
 
 Example:
     >>> import torch
@@ -35,15 +41,16 @@ from agents.kge.configs import CONFIGS, KGEConfig, RGCNConfig, config_from_dict
 from agents.kge.models import DistMult, TransE
 from agents.kge.rgcn import RGCN
 from kg.embedding.line_bfs import fit_line_bfs
+from kg.evaluation.triples import check_triples
 
 __all__ = [
     "MODELS",
     "EpochRecord",
     "History",
     "build_model",
-    "check_id_triples",
     "load_checkpoint",
     "save_checkpoint",
+    "split_validation",
     "train_kge",
 ]
 
@@ -70,8 +77,11 @@ class History:
         records: One record every ``eval_every`` epochs (and at the end).
         best_epoch: Epoch of the restored state (the last one without ``validate``).
         best_valid_mrr: Its validation MRR (None without ``validate``).
-        seconds: Wall time of the whole call, pretraining included.
-        stopped: Why training ended: ``"epochs"``, ``"patience"`` or ``"time"``.
+        seconds: Wall time of the whole call, pretraining included (the only field that
+            depends on the machine, with ``records[i].seconds`` and ``pretrain["seconds"]``).
+        stopped: Why training ended: ``"epochs"`` (the epoch budget), ``"patience"`` (early
+            stopping) or ``"time"`` (the ``max_seconds`` safety net fired: the result then
+            depends on the machine's speed).
         pretrain: Statistics of the LINE-BFS pretraining (``line-bfs`` only).
     """
 
@@ -82,36 +92,14 @@ class History:
     stopped: str = "epochs"
     pretrain: dict[str, float] = field(default_factory=dict)
 
+    @property
+    def epochs_run(self) -> int:
+        """Epochs trained (the last record is always the last epoch)."""
+        return self.records[-1].epoch if self.records else 0
+
     def as_dict(self) -> dict[str, object]:
         """A JSON-serialisable form."""
         return asdict(self)
-
-
-def check_id_triples(triples: Tensor, num_entities: int, num_relations: int, name: str) -> Tensor:
-    """Validate ``[n, 3]`` integer ``(h, r, t)`` ids; returns a CPU long tensor.
-
-    Raises:
-        ValueError: On a wrong shape or dtype, no triples, or an id out of range.
-    """
-    triples = torch.as_tensor(triples)
-    if triples.dim() != 2 or triples.shape[1] != 3:
-        raise ValueError(f"{name} must have shape [n, 3] (h, r, t), got {tuple(triples.shape)}")
-    if triples.dtype.is_floating_point or triples.dtype == torch.bool:
-        raise ValueError(f"{name} must hold integer ids, got dtype {triples.dtype}")
-    if triples.shape[0] == 0:
-        raise ValueError(f"{name} is empty: there is nothing to train on")
-    triples = triples.long().cpu()
-    for col, what, bound in ((0, "head", num_entities), (1, "relation", num_relations),
-                             (2, "tail", num_entities)):  # fmt: skip
-        bad = (triples[:, col] < 0) | (triples[:, col] >= bound)
-        if bool(bad.any()):
-            i = int(bad.nonzero()[0, 0])
-            raise ValueError(
-                f"{name}[{i}] has {what} id {int(triples[i, col])} out of range [0, {bound}); "
-                f"{int(bad.sum())} such row(s) (num_entities={num_entities}, "
-                f"num_relations={num_relations})"
-            )
-    return triples
 
 
 def build_model(
@@ -205,7 +193,7 @@ def train_kge(
     config = config if config is not None else CONFIGS[name]()
     if not isinstance(config, CONFIGS[name]):
         raise ValueError(f"{name} needs a {CONFIGS[name].__name__}, got {type(config).__name__}")
-    train = check_id_triples(train, num_entities, num_relations, "train")
+    train = check_triples(train, "train", num_entities, False, num_relations)
     if config.dedupe:
         train = torch.unique(train, dim=0)
     threads = torch.get_num_threads()
@@ -242,14 +230,13 @@ def _train(
         model.train()
         order = torch.randperm(train.shape[0], generator=generator)
         for begin in range(0, order.numel(), config.batch_size):
-            if time.perf_counter() - start > config.time_budget:
-                break
             optimizer.zero_grad(set_to_none=True)
             loss = _batch_loss(model, train[order[begin : begin + config.batch_size]], config)
             loss.backward()
             optimizer.step()
             losses.append(float(loss.detach()))
-        out_of_time = time.perf_counter() - start > config.time_budget
+        limit = config.max_seconds  # the safety net, never the budget
+        out_of_time = limit is not None and time.perf_counter() - start > limit
         if epoch % config.eval_every and epoch != config.epochs and not out_of_time:
             continue
         model.eval()
@@ -284,6 +271,46 @@ def _train(
     model.eval()
     history.seconds = time.perf_counter() - start
     return model, history
+
+
+def split_validation(
+    triples: Tensor, fraction: float, seed: int = 0, min_train: int = 1
+) -> tuple[Tensor, Tensor]:
+    """Hold out a random ``fraction`` of the unique triples for early stopping.
+
+    Triples whose head or tail would no longer appear in the training part are kept in it,
+    so the held-out triples only use entities the model learns.
+
+    Args:
+        triples: ``[n, 3]`` triples.
+        fraction: Share of unique triples to hold out, in ``[0, 1)``.
+        seed: Seed of the choice.
+        min_train: Fewest training triples to keep.
+
+    Returns:
+        ``(train, valid)`` long tensors.
+    """
+    if not 0.0 <= fraction < 1.0:
+        raise ValueError(f"the validation fraction must lie in [0, 1), got {fraction}")
+    triples = torch.unique(triples.long(), dim=0)
+    order = torch.randperm(triples.shape[0], generator=torch.Generator().manual_seed(seed))
+    wanted = min(round(fraction * triples.shape[0]), triples.shape[0] - min_train)
+    if wanted <= 0:
+        return triples, triples.new_zeros(0, 3)
+    counts = torch.bincount(triples[:, [0, 2]].flatten())
+    counts = counts.tolist()
+    held, rows = torch.zeros(triples.shape[0], dtype=torch.bool), triples.tolist()
+    taken = 0
+    for index in order.tolist():
+        h, _, t = rows[index]
+        if counts[h] > 1 and counts[t] > 1 and (h != t or counts[h] > 2):
+            held[index] = True
+            counts[h] -= 1
+            counts[t] -= 1
+            taken += 1
+            if taken >= wanted:
+                break
+    return triples[~held], triples[held]
 
 
 def save_checkpoint(

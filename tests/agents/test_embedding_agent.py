@@ -1,11 +1,15 @@
+import numpy as np
 import pytest
 import torch
 
 from agents.embedding import EmbeddingAgent
-from agents.kge import CONFIGS, LineBFSConfig
+from agents.kge import CONFIGS, LineBFSConfig, split_validation
 from agents.registry import AGENTS, make_agent
+from kg.evaluation.ranking import evaluate
 from kg.makedrink import build_make_drink_kb
+from kg.schema import RELATIONS
 from kg.store import MemoryStore
+from kg.store.export import GraphIndex
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -14,8 +18,7 @@ PRIORS = ["Pour_Soda_a.t", "Pour_Coffee_a.t", "Pour_Tea_a.t", "Pour_Milk_a.t"]
 
 def quick(name):
     extra = {"line": LineBFSConfig(samples=50_000, batch_size=4096)} if name == "line-bfs" else {}
-    return CONFIGS[name](dim=16, epochs=40, batch_size=256, lr=0.02, eval_every=10,
-                         time_budget=5.0, **extra)  # fmt: skip
+    return CONFIGS[name](dim=16, epochs=40, batch_size=256, lr=0.02, eval_every=10, **extra)
 
 
 @pytest.fixture(scope="module")
@@ -28,29 +31,64 @@ def fitted(kb):
     return EmbeddingAgent("distmult", quick("distmult"), seed=0).fit(kb)
 
 
+def _unit_distance(agent, a, b):
+    unit = torch.nn.functional.normalize(torch.stack([agent.embedding(a), agent.embedding(b)]))
+    return float((unit[0] - unit[1]).norm())
+
+
+def _view(agent, **weights):
+    """The fitted agent scoring with other choice weights (no refit)."""
+    other = EmbeddingAgent.__new__(EmbeddingAgent)
+    other.__dict__.update(agent.__dict__, **weights)
+    return other
+
+
 @pytest.mark.parametrize("name", ["transe", "distmult", "rgcn", "line-bfs"])
 def test_every_embedding_agent_fits_and_chooses(name, kb):
     agent = make_agent(name, config=quick(name)).fit(kb)
-    assert agent.name == name
-    scores = agent.scores(kb, "Pour_Coffee_e.t", PRIORS)
-    assert len(scores) == len(PRIORS) and all(s <= 0 for s in scores)
-    assert agent.choose(kb, "Pour_Coffee_e.t", PRIORS) in PRIORS
-    assert agent.history.best_valid_mrr is not None  # early stopping on the held-out slice
+    assert agent.name == name and agent.weights_source == "selected"
+    assert len(agent.choice_selection.rows) == 13
+    # task type alone: the prior of the new task's own type is at distance 0, the others not
+    by_type = _view(agent, type_weight=1.0, object_weight=0.0, node_weight=0.0)
+    stir = ["Pour_Tea_a.t", "Pour_Soda_a.t", "Stir_Tea_a.t"]
+    assert by_type.choose(kb, "Stir_Tea_e.t", stir) == "Stir_Tea_a.t"
+    assert (
+        by_type.scores(kb, "Stir_Tea_e.t", stir)[2]
+        == 0.0
+        > max(by_type.scores(kb, "Stir_Tea_e.t", stir)[:2])
+    )
+    assert by_type.choose(kb, "Pour_Coffee_e.t", ["Stir_Milk_a.t", "Pour_Coffee_a.t"]) == (
+        "Pour_Coffee_a.t"
+    )
+    # node distance alone: the scores order the priors as the embeddings say
+    by_node = _view(agent, type_weight=0.0, object_weight=0.0, node_weight=1.0)
+    task = "Pour_Coffee_e.t"
+    expected = [-_unit_distance(agent, task, prior) for prior in PRIORS]
+    assert by_node.scores(kb, task, PRIORS) == pytest.approx(expected, abs=1e-6)
+    assert by_node.choose(kb, task, PRIORS) == PRIORS[int(np.argmax(expected))]
 
 
-def test_scores_are_negative_distances(fitted, kb):
+@pytest.mark.parametrize("name", ["transe", "rgcn"])
+def test_early_stopping_mrr_is_the_evaluators(name, kb):
+    """The agent stops on the benchmark's protocol: filtered (every KB triple), both sides."""
+    agent = EmbeddingAgent(name, quick(name), seed=2, valid_fraction=0.1).fit(kb)
+    index = GraphIndex.build(kb)
+    triples = torch.from_numpy(
+        np.stack([index.edge_index[0], index.edge_type, index.edge_index[1]], 1)
+    )
+    _, valid = split_validation(triples, 0.1, seed=2)
+    result = evaluate(agent.model, valid, len(index.names), triples, num_relations=len(RELATIONS))
+    assert agent.history.best_valid_mrr == pytest.approx(result.metrics()["mrr"], abs=1e-12)
+    assert agent.history.best_valid_mrr == max(r.valid_mrr for r in agent.history.records)
+
+
+def test_every_term_adds_a_distance(fitted, kb):
     task, prior = "Pour_Coffee_e.t", "Pour_Coffee_a.t"
-    plain = EmbeddingAgent.__new__(EmbeddingAgent)
-    plain.__dict__.update(fitted.__dict__, object_weight=0.0, type_weight=0.0, node_weight=1.0)
-    unit = torch.nn.functional.normalize(torch.stack([fitted.embedding(task),
-                                                      fitted.embedding(prior)]), dim=1)  # fmt: skip
-    expected = -float((unit[0] - unit[1]).norm())
-    assert plain.scores(kb, task, [prior]) == [pytest.approx(expected, abs=1e-6)]
-    # the type and object terms add distances: scores only go down
-    assert fitted.scores(kb, task, [prior])[0] <= 0.0
-    both = EmbeddingAgent.__new__(EmbeddingAgent)
-    both.__dict__.update(fitted.__dict__, node_weight=1.0)
-    assert both.scores(kb, task, [prior])[0] <= expected + 1e-6
+    node = _view(fitted, object_weight=0.0, type_weight=0.0, node_weight=1.0)
+    assert node.scores(kb, task, [prior]) == [pytest.approx(-_unit_distance(fitted, task, prior))]
+    every = _view(fitted, object_weight=1.0, type_weight=1.0, node_weight=1.0)
+    assert every.scores(kb, task, [prior])[0] < node.scores(kb, task, [prior])[0]  # objects differ
+    assert fitted.scores(kb, task, ["Stir_Milk_a.t"])[0] < 0.0  # another type, other objects
 
 
 def test_same_seed_same_choice_scores(kb, fitted):

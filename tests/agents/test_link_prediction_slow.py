@@ -1,10 +1,13 @@
 """Long runs on the published SkillKG split (``-m slow``): the link-prediction goals.
 
-Each model trains with its default config (about a minute on two cores) and is ranked by the
-benchmark's evaluator: filtered, realistic, both sides, test filtered with train+valid+test,
-model selection on valid only.
+Each model trains with its default config (its selected epoch budget, early stopping on the
+validation MRR) on the split's lines as published, and is ranked by the one evaluator:
+filtered, realistic, both sides, test filtered with train+valid+test, model selection on
+valid only. Every test is self-contained: a model is trained the first time a test asks for
+it and reused by the later ones of the session (the ``trained`` fixture).
 """
 
+import functools
 import os
 
 import pytest
@@ -12,13 +15,12 @@ import torch
 
 from agents.kge import LineBFSConfig, fit_line_bfs, train_kge
 from kg.datasets import load_named_split
-from kg.evaluation.ranking import evaluate
+from kg.evaluation.ranking import RankingEvaluator, evaluate
 
 pytestmark = [pytest.mark.slow, pytest.mark.skillkg_data, pytest.mark.usefixtures("one_thread")]
 
 #: Lowest test MRR accepted per model (the paper's Table 2: 0.4129, 0.3433, 0.7384).
 GOALS = {"transe": 0.55, "distmult": 0.50, "rgcn": 0.50, "line-bfs": 0.7384}
-RESULTS: dict[str, float] = {}
 
 
 def _ids(frame):
@@ -35,25 +37,32 @@ def paper(skillkg_root):
     return (*map(_ids, split), num_entities, num_relations)
 
 
-@pytest.mark.parametrize("name", list(GOALS))
-def test_default_config_reaches_the_goal_on_the_paper_split(name, paper):
+@pytest.fixture(scope="module")
+def trained(paper):
+    """``trained(name) -> (test MRR, history)`` of the model trained with its defaults."""
     train, valid, test, num_entities, num_relations = paper
     known = torch.cat([train, valid])
+    validation = RankingEvaluator(valid, num_entities, known)
 
-    def validate(model):
-        return evaluate(model, valid, num_entities, filter_triples=known).metrics()["mrr"]
+    @functools.cache
+    def run(name):
+        model, history = train_kge(name, train, num_entities, num_relations,
+                                   validate=validation.mrr)  # fmt: skip
+        result = evaluate(model, test, num_entities, filter_triples=torch.cat([known, test]))
+        return result.metrics()["mrr"], history
 
-    model, history = train_kge(name, train, num_entities, num_relations, validate=validate)
-    result = evaluate(model, test, num_entities, filter_triples=torch.cat([known, test]))
-    RESULTS[name] = result.metrics()["mrr"]
-    assert history.seconds < 75
-    assert RESULTS[name] >= GOALS[name]
+    return run
 
 
-def test_best_model_reaches_080():
-    if len(RESULTS) < len(GOALS):
-        pytest.skip("needs every model of the goal tests in this session")
-    assert max(RESULTS.values()) >= 0.80
+@pytest.mark.parametrize("name", list(GOALS))
+def test_default_config_reaches_the_goal_on_the_paper_split(name, trained):
+    mrr, history = trained(name)
+    assert history.stopped != "time"  # the epoch budget or early stopping ended it
+    assert mrr >= GOALS[name]
+
+
+def test_best_model_reaches_080(trained):
+    assert max(trained(name)[0] for name in GOALS) >= 0.80
 
 
 def test_line_bfs_throughput(paper):

@@ -84,7 +84,6 @@ def test_neighbourhood_distance_averages_over_shared_paths(toy_kb):
     assert neighbourhood_distance(x, p, vectors.get) == pytest.approx(2**0.5 / 2)
     # x vs q: only the category agrees
     assert neighbourhood_distance(x, q, vectors.get) == pytest.approx(3 * 2**0.5 / 4)
-    assert neighbourhood_distance(x, p, vectors.get, skip_self=True) == pytest.approx(2**0.5 / 3)
     assert neighbourhood_distance(x, p, lambda name: None) is None
 
 

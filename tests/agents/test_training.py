@@ -11,11 +11,14 @@ from agents.kge import (
     RGCNConfig,
     TransEConfig,
     config_from_dict,
-    filtered_mrr,
     load_checkpoint,
     save_checkpoint,
+    split_validation,
     train_kge,
 )
+from kg.evaluation.ranking import RankingEvaluator, evaluate
+
+from .conftest import toy_triples
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -25,7 +28,7 @@ N, R = 30, 3
 def quick(name, **over):
     """A config that overfits the toy graph in a few seconds."""
     base = dict(dim=32, epochs=200, batch_size=64, lr=0.02, label_smoothing=0.0,
-                eval_every=10, patience=100, time_budget=20.0)  # fmt: skip
+                eval_every=10, patience=100)  # fmt: skip
     if name == "line-bfs":
         base["line"] = LineBFSConfig(samples=100_000, batch_size=4096)
     if name == "rgcn":
@@ -40,7 +43,7 @@ def test_tiny_overfit_reaches_high_filtered_mrr(name, toy):
     epochs = 300 if name == "transe" else 150
     model, history = train_kge(name, toy, N, R, quick(name, epochs=epochs), seed=0)
     assert time.perf_counter() - start < 15
-    assert filtered_mrr(model, toy, toy, N) > 0.9
+    assert RankingEvaluator(toy, N, toy).mrr(model) > 0.9
     assert history.stopped == "epochs" and history.records[-1].epoch == epochs
     assert all(r.valid_mrr is None for r in history.records)
 
@@ -79,25 +82,71 @@ def test_early_stopping_restores_the_best_state(toy):
     assert not model.training
 
 
-def test_best_state_is_the_one_returned(toy):
-    seen = {}
+@pytest.mark.parametrize("name", ["transe", "rgcn"])
+def test_early_stopping_mrr_is_the_evaluators_and_its_state_is_returned(name, toy):
+    train, valid = split_validation(toy, 0.25, seed=0)
+    evaluator = RankingEvaluator(valid, N, toy)
+    seen = []
 
     def validate(model):
-        score = filtered_mrr(model, toy[:20], toy, N)
-        seen[len(seen)] = score
-        return score
+        seen.append(evaluator.mrr(model))
+        return seen[-1]
 
-    model, history = train_kge("transe", toy, N, R, quick("transe", epochs=60), validate=validate)
-    assert filtered_mrr(model, toy[:20], toy, N) == pytest.approx(history.best_valid_mrr)
-    assert history.best_valid_mrr == max(seen.values())
+    model, history = train_kge(name, train, N, R, quick(name, epochs=60), validate=validate)
+    reported = evaluate(model, valid, N, filter_triples=toy).metrics()  # the benchmark's numbers
+    assert history.best_valid_mrr == pytest.approx(reported["mrr"], abs=1e-12)
+    assert history.best_valid_mrr == max(seen) == max(r.valid_mrr for r in history.records)
+    assert len(set(seen)) > 1  # training moved the validation MRR
 
 
-def test_time_budget_stops_training(toy):
-    config = quick("distmult", epochs=100_000, time_budget=0.5)
+def test_same_seed_same_history_and_mrr(toy):
+    """The budget is in epochs: two runs of one seed agree on every figure but the seconds."""
+    train, valid = split_validation(toy, 0.25, seed=0)
+    evaluator = RankingEvaluator(valid, N, toy)
+    config = quick("line-bfs", epochs=40, eval_every=5, patience=2)
+
+    def run(seed):
+        model, history = train_kge("line-bfs", train, N, R, config, evaluator.mrr, seed=seed)
+        records = [(r.epoch, r.loss, r.valid_mrr) for r in history.records]
+        pretrain = {k: history.pretrain[k] for k in ("pairs", "samples")}  # not the seconds
+        figures = (records, history.best_epoch, history.best_valid_mrr, history.stopped, pretrain)
+        return figures, evaluator.mrr(model)
+
+    first, again, other = run(1), run(1), run(2)
+    assert first == again
+    assert first[0][0] != other[0][0]
+    assert first[0][3] in ("patience", "epochs")
+
+
+def test_epoch_budget_ends_training(toy):
+    _, history = train_kge("distmult", toy, N, R, quick("distmult", epochs=7, eval_every=3))
+    assert history.stopped == "epochs" and history.epochs_run == 7
+    assert [r.epoch for r in history.records] == [3, 6, 7]
+
+
+def test_max_seconds_is_a_safety_net_that_says_it_fired(toy):
+    config = quick("distmult", epochs=100_000, max_seconds=0.5)
     start = time.perf_counter()
     _, history = train_kge("distmult", toy, N, R, config)
     assert time.perf_counter() - start < 5
-    assert history.stopped == "time"
+    assert history.stopped == "time" and history.epochs_run < 100_000
+    with pytest.raises(ValueError, match="max_seconds must be > 0 or None"):
+        DistMultConfig(max_seconds=0)
+
+
+def test_split_validation_keeps_every_entity_in_train():
+    triples = toy_triples(per_relation=40)
+    train, valid = split_validation(triples, 0.2, seed=1)
+    unique = torch.unique(triples, dim=0).shape[0]
+    assert valid.shape[0] > 0 and train.shape[0] + valid.shape[0] == unique
+    seen = set(train[:, [0, 2]].flatten().tolist())
+    assert set(valid[:, [0, 2]].flatten().tolist()) <= seen
+    again = split_validation(triples, 0.2, seed=1)
+    assert torch.equal(again[1], valid)
+    assert not torch.equal(split_validation(triples, 0.2, seed=2)[1], valid)
+    assert split_validation(triples, 0.0)[1].shape == (0, 3)
+    with pytest.raises(ValueError, match="fraction"):
+        split_validation(triples, 1.0)
 
 
 @pytest.mark.parametrize("name", ["transe", "distmult", "rgcn", "line-bfs"])
@@ -128,6 +177,9 @@ def test_bad_input_is_named(toy, tmp_path):
     bad = toy.clone()
     bad[2, 1] = -1
     with pytest.raises(ValueError, match=r"train\[2\] has relation id -1"):
+        train_kge("distmult", bad, N, R)
+    bad[2, 1] = R
+    with pytest.raises(ValueError, match=r"train\[2\] has relation id 3 out of range \[0, 3\)"):
         train_kge("distmult", bad, N, R)
     with pytest.raises(ValueError, match=r"shape \[n, 3\]"):
         train_kge("transe", toy[:, :2], N, R)
