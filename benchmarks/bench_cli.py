@@ -1,4 +1,4 @@
-"""The ``skillkg bench`` commands: link prediction and skill transfer."""
+"""The ``skillkg bench`` commands: the benchmark modules' ``command``, and skill transfer."""
 
 from __future__ import annotations
 
@@ -8,40 +8,15 @@ from typing import Annotated
 
 import typer
 
-from benchmarks import alignment, evaluator_speed
+from benchmarks import alignment, evaluator_speed, link_prediction, link_prediction_budget
 from benchmarks.common.cli import names as _names
 from benchmarks.common.cli import run_or_exit as _run
 
 bench_app = typer.Typer(help="Run the benchmarks.")
 bench_app.command("evaluator-speed")(evaluator_speed.command)
 bench_app.command("alignment")(alignment.command)
-
-
-@bench_app.command("link-prediction")
-def link_prediction(
-    split: Annotated[
-        str, typer.Option(help="paper, clean, or a split-layout directory.")
-    ] = "paper",
-    agents: Annotated[str, typer.Option(help="Comma-separated agent names.")] = (
-        "transe,distmult,line-bfs,rgcn"
-    ),
-    seeds: Annotated[int, typer.Option(min=1, help="Seeds per agent.")] = 3,
-    data: Annotated[Path | None, typer.Option(help="SkillKG data root.")] = None,
-    make_drink: Annotated[
-        bool, typer.Option("--make-drink", help="Use the make-drink KB's triples.")
-    ] = False,
-    out: Annotated[Path, typer.Option(help="JSON report (a .md table and .png plot beside).")] = (
-        Path("results/link_prediction.json")
-    ),
-) -> None:
-    """Train each agent per seed, select on valid MRR, report filtered test metrics."""
-    from benchmarks.link_prediction import markdown_table, run_benchmark, write_report
-
-    names = _names(agents, "--agents")
-    report = _run(run_benchmark, split, names, seeds, data, make_drink, progress=typer.echo)
-    typer.echo(markdown_table(report))
-    for path in write_report(report, out):
-        typer.echo(f"wrote {path}")
+bench_app.command("link-prediction")(link_prediction.command)
+bench_app.command("link-prediction-budget")(link_prediction_budget.command)
 
 
 @bench_app.command("skill-transfer")

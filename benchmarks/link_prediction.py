@@ -1,27 +1,36 @@
 """Link-prediction benchmark (the paper's Table 2, measured honestly).
 
-Every agent is trained on the train split with early stopping on the validation MRR
-(filtered with train + valid), and evaluated once on the test split, filtered with
-train + valid + test, on both sides, with realistic 1-based ranks; raw ranks are reported too.
-The test split is never used for model selection.
+Every agent is trained on the train split within its epoch budget, with early stopping on the
+validation MRR (filtered with train + valid), and evaluated once on the test split, filtered
+with train + valid + test, on both sides, with realistic 1-based ranks; raw ranks are reported
+too. The test split is never used for model selection. Budgets are epochs (selected on
+validation: :mod:`benchmarks.link_prediction_budget`), never seconds, and every run trains and
+evaluates on one thread, so a seed gives the same figures on any machine and with any number
+of worker processes; the report says how each budget and hyperparameter was selected and
+whether the wall-clock safety net (``max_seconds``) fired in any run.
 
-Run ``skillkg bench link-prediction --split paper --agents transe,distmult --seeds 3``.
+Run ``skillkg bench link-prediction --split paper --agents transe,distmult --seeds 3``
+(``python -m benchmarks.link_prediction`` is the same command).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
-import json
 import statistics
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
 
-import pandas as pd
-import torch
+import typer
 
-from kg.evaluation.ranking import evaluate
+if TYPE_CHECKING:
+    import pandas as pd
+    import torch
+
+    from agents.kge import KGEConfig
 
 #: The paper's Table 2 (filtered or raw is not stated), in percent.
 PAPER_TABLE2: dict[str, dict[str, float]] = {
@@ -83,6 +92,8 @@ def index_split(name: str, train: pd.DataFrame, valid: pd.DataFrame, test: pd.Da
     relations = sorted({r for rows in named.values() for _, r, _ in rows})
     eid = {e: i for i, e in enumerate(entities)}
     rid = {r: i for i, r in enumerate(relations)}
+    import torch
+
     tensors = {
         split: torch.tensor([[eid[h], rid[r], eid[t]] for h, r, t in rows], dtype=torch.long)
         for split, rows in named.items()
@@ -114,6 +125,8 @@ def load_split(
 
 def make_drink_frames(seed: int = 0) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """A leakage-free split of the make-drink knowledge base's triples."""
+    import pandas as pd
+
     from kg.datasets import SkillKGData, make_clean_split
     from kg.makedrink import build_make_drink_kb, default_path
     from kg.store.export import triples_frame
@@ -131,34 +144,50 @@ def make_drink_frames(seed: int = 0) -> tuple[pd.DataFrame, pd.DataFrame, pd.Dat
     return split.train, split.valid, split.test
 
 
+#: Agents of a full run, in table order.
+AGENTS: tuple[str, ...] = ("transe", "distmult", "line-bfs", "rgcn")
+
+
+def agent_config(agent: str, epochs: int | None = None) -> KGEConfig:
+    """The agent's default config (its selected budgets), or with another epoch budget.
+
+    Raises:
+        ValueError: On an unknown agent or a budget below one epoch.
+    """
+    from agents.kge import CONFIGS
+
+    if agent not in CONFIGS:
+        raise ValueError(f"unknown link-prediction agent {agent!r}; known: {', '.join(CONFIGS)}")
+    config = CONFIGS[agent]()
+    return config if epochs is None else dataclasses.replace(config, epochs=epochs)
+
+
 def run_agent(
-    agent: str,
-    split: IdSplit,
-    seed: int,
-    config: dict[str, object] | None = None,
-    threads: int = 2,
+    agent: str, split: IdSplit, seed: int, config: KGEConfig | None = None
 ) -> dict[str, object]:
-    """Train one agent with one seed (on ``threads`` threads) and evaluate it on the test split."""
+    """Train one agent with one seed and evaluate it on the test split (on one thread)."""
+    import torch
+
     from agents.kge import train_kge
+    from kg.evaluation.ranking import RankingEvaluator, evaluate
 
-    torch.set_num_threads(threads)
-    n = len(split.entities)
-    known_valid = torch.cat([split.train, split.valid])
-    known_test = torch.cat([split.train, split.valid, split.test])
-
-    def validate(model: object) -> float:
-        result = evaluate(model, split.valid, n, known_valid, num_relations=len(split.relations))
-        return float(result.metrics()["mrr"])
-
+    torch.set_num_threads(1)  # the same arithmetic in one process or many
+    config = config if config is not None else agent_config(agent)
+    n, r = len(split.entities), len(split.relations)
+    validation = RankingEvaluator(split.valid, n, torch.cat([split.train, split.valid]),
+                                  num_relations=r)  # fmt: skip
     begin = time.perf_counter()
-    model, history = train_kge(agent, split.train, n, len(split.relations), config,
-                               validate=validate, seed=seed)  # fmt: skip
+    model, history = train_kge(agent, split.train, n, r, config, validation.mrr, seed=seed)
     train_seconds = time.perf_counter() - begin
-    result = evaluate(model, split.test, n, known_test, num_relations=len(split.relations))
+    known_test = torch.cat([split.train, split.valid, split.test])
+    result = evaluate(model, split.test, n, known_test, num_relations=r)
     return {
         "agent": agent,
         "seed": seed,
         "train_seconds": train_seconds,
+        "epochs_run": history.epochs_run,
+        "best_epoch": history.best_epoch,
+        "stopped": history.stopped,
         "filtered": {side: result.metrics(side=side) for side in ("both", "head", "tail")},
         "raw": {
             side: result.metrics(side=side, setting="raw") for side in ("both", "head", "tail")
@@ -171,7 +200,11 @@ def run_agent(
 
 
 def aggregate(runs: Sequence[dict[str, object]]) -> dict[str, dict[str, float]]:
-    """Mean and standard deviation over seeds of every metric (filtered and raw, both sides)."""
+    """Mean and standard deviation over seeds of every metric (filtered and raw, both sides).
+
+    Metrics use the sample std (``statistics.stdev``); the training cost (``train_seconds``,
+    ``epochs_run``) the population std.
+    """
     summary: dict[str, dict[str, float]] = {}
     for setting in ("filtered", "raw"):
         for key in METRIC_KEYS:
@@ -180,30 +213,54 @@ def aggregate(runs: Sequence[dict[str, object]]) -> dict[str, dict[str, float]]:
                 "mean": statistics.fmean(values),
                 "std": statistics.stdev(values) if len(values) > 1 else 0.0,
             }
-    times = [float(run["train_seconds"]) for run in runs]  # type: ignore[arg-type]
-    summary["train_seconds"] = {"mean": statistics.fmean(times), "std": statistics.pstdev(times)}
+    for key in ("train_seconds", "epochs_run"):
+        values = [float(run[key]) for run in runs if key in run]  # type: ignore[arg-type]
+        if values:
+            summary[key] = {"mean": statistics.fmean(values), "std": statistics.pstdev(values)}
     return summary
+
+
+def _budget(agent: str, config: KGEConfig, runs: Sequence[dict[str, object]]) -> dict[str, object]:
+    """The agent's budgets, how they were selected, and how its runs ended."""
+    from agents.kge.configs import SELECTION
+
+    stops = [str(run["stopped"]) for run in runs]
+    return {
+        "epochs": config.epochs,
+        "eval_every": config.eval_every,
+        "patience": config.patience,
+        "max_seconds": config.max_seconds,
+        **({"line_samples": config.line.samples} if hasattr(config, "line") else {}),
+        "stopped": {reason: stops.count(reason) for reason in sorted(set(stops))},
+        "safety_net_fired": stops.count("time"),
+        "selection": SELECTION.get(agent, SELECTION["*"]),
+    }
 
 
 def run_benchmark(
     split: str = "paper",
-    agents: Sequence[str] = ("transe", "distmult", "line-bfs", "rgcn"),
+    agents: Sequence[str] = AGENTS,
     seeds: int = 3,
     data: Path | None = None,
     make_drink: bool = False,
     progress: Callable[[str], None] = print,
     workers: int = 1,
+    epochs: int | None = None,
 ) -> dict[str, object]:
     """Run every agent over ``seeds`` seeds and return the report.
 
-    With ``workers > 1`` the (agent, seed) runs go to that many processes, each training on one
-    thread (give one worker per core). The agents' training stops at a time budget, so the
-    number of epochs (and so the figures) can differ from a one-process run.
+    With ``workers > 1`` the (agent, seed) runs go to that many processes (give one worker per
+    core); the figures are the same as with one. ``epochs`` overrides every agent's epoch
+    budget (the report then says so).
     """
+    from agents.kge.configs import SELECTION
     from benchmarks.common.machine import machine_info
 
     if seeds < 1:
         raise ValueError(f"seeds must be >= 1, got {seeds}")
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    configs = {agent: agent_config(agent, epochs) for agent in agents}
     ids = load_split(split, data, make_drink)
     report: dict[str, object] = {
         "benchmark": "link_prediction",
@@ -215,6 +272,10 @@ def run_benchmark(
         "unseen_entity_triples": ids.unseen,
         "protocol": "filtered (train+valid+test), both sides, realistic ranks, 1-based; "
         "model selection on valid MRR (filtered with train+valid)",
+        "budgets": "epochs (early stopping on valid MRR within an epoch budget), one thread; "
+        "the wall-clock max_seconds is a safety net"
+        + ("" if epochs is None else f"; epoch budget overridden to {epochs} (--epochs)"),
+        "hyperparameters": SELECTION["hyperparameters"],
         "machine": machine_info(),
         "agents": {},
     }
@@ -224,16 +285,21 @@ def run_benchmark(
 
         progress(f"[link prediction] {ids.name}: {len(jobs)} runs on {workers} processes")
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(run_agent, a, ids, seed, None, 1) for a, seed in jobs]
+            futures = [pool.submit(run_agent, a, ids, seed, configs[a]) for a, seed in jobs]
             results = [future.result() for future in futures]
     else:
         results = []
         for agent, seed in jobs:
             progress(f"[link prediction] {ids.name}: {agent} seed {seed}")
-            results.append(run_agent(agent, ids, seed))
+            results.append(run_agent(agent, ids, seed, configs[agent]))
     for agent in agents:
         runs = [r for (name, _), r in zip(jobs, results, strict=True) if name == agent]
-        report["agents"][agent] = {"summary": aggregate(runs), "runs": runs}  # type: ignore[index]
+        report["agents"][agent] = {  # type: ignore[index]
+            "summary": aggregate(runs),
+            "config": dataclasses.asdict(configs[agent]),
+            "budget": _budget(agent, configs[agent], runs),
+            "runs": runs,
+        }
     return report
 
 
@@ -244,26 +310,43 @@ def markdown_table(report: dict[str, object]) -> str:
         f"train/valid/test {report['triples']['train']}/{report['triples']['valid']}/"  # type: ignore[index]
         f"{report['triples']['test']}): filtered, both sides, realistic ranks.",  # type: ignore[index]
         "",
-        "| agent | MRR | Hits@1 | Hits@3 | Hits@10 | MR | raw MRR | train s/seed | paper MRR |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| agent | MRR | Hits@1 | Hits@3 | Hits@10 | MR | raw MRR | epochs (budget) | "
+        "train s/seed | paper MRR |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
+    fired = []
     for agent, entry in report["agents"].items():  # type: ignore[union-attr]
-        s = entry["summary"]
+        s, budget = entry["summary"], entry.get("budget", {})
 
         def pct(key: str, s: dict = s) -> str:
             return f"{100 * s[key]['mean']:.2f} ± {100 * s[key]['std']:.2f}"
 
         paper = PAPER_TABLE2.get(agent, {}).get("mrr")
+        epochs = s.get("epochs_run")
+        run = "—" if epochs is None else f"{epochs['mean']:.0f} ({budget.get('epochs', '?')})"
         lines.append(
             f"| {agent} | {pct('filtered/mrr')} | {pct('filtered/hits_at_1')} | "
             f"{pct('filtered/hits_at_3')} | {pct('filtered/hits_at_10')} | "
-            f"{s['filtered/mr']['mean']:.1f} | {pct('raw/mrr')} | "
+            f"{s['filtered/mr']['mean']:.1f} | {pct('raw/mrr')} | {run} | "
             f"{s['train_seconds']['mean']:.1f} | {'—' if paper is None else f'{paper:.2f}'} |"
         )
+        if budget.get("safety_net_fired"):
+            fired.append(f"{agent} ({budget['safety_net_fired']} run(s))")
+    lines += [
+        "",
+        "Epochs: mean epochs trained over the seeds (early stopping on valid MRR) and the "
+        "epoch budget; budgets selected on validation (see the JSON's `budget.selection`). "
+        + (
+            f"The wall-clock safety net fired for {', '.join(fired)}: those figures depend on "
+            "the machine."
+            if fired
+            else "The wall-clock safety net fired in no run."
+        ),
+    ]
     return "\n".join(lines) + "\n"
 
 
-def plot(report: dict[str, object], path: Path) -> None:
+def plot(report: dict[str, object], path: Path) -> Path:
     """Bar chart of filtered MRR and Hits@k per agent with error bars over seeds."""
     import matplotlib
 
@@ -288,14 +371,52 @@ def plot(report: dict[str, object], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
+    return path
 
 
 def write_report(report: dict[str, object], out: Path) -> list[Path]:
-    """Write the JSON report, its Markdown table and its plot beside it."""
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2, default=float) + "\n")
-    table = out.with_suffix(".md")
-    table.write_text(markdown_table(report))
-    figure = out.with_suffix(".png")
-    plot(report, figure)
-    return [out, table, figure]
+    """Write the JSON report, its Markdown table (``.md``) and its plot (``.png``) beside it."""
+    from benchmarks.common.report import write_report as write
+
+    return write(report, out, markdown=markdown_table(report), plot=lambda path: plot(report, path))
+
+
+def command(
+    split: Annotated[
+        str, typer.Option(help="paper, clean, or a split-layout directory.")
+    ] = "paper",
+    agents: Annotated[str, typer.Option(help="Comma-separated agent names.")] = ",".join(AGENTS),
+    seeds: Annotated[int, typer.Option(min=1, help="Seeds per agent.")] = 3,
+    data: Annotated[Path | None, typer.Option(help="SkillKG data root.")] = None,
+    make_drink: Annotated[
+        bool, typer.Option("--make-drink", help="Use the make-drink KB's triples.")
+    ] = False,
+    workers: Annotated[
+        int, typer.Option(min=1, help="Processes (one per core); the figures do not change.")
+    ] = 1,
+    epochs: Annotated[
+        int | None,
+        typer.Option(min=1, help="Override every agent's epoch budget (default: the selected)."),
+    ] = None,
+    out: Annotated[Path, typer.Option(help="JSON report (a .md table and .png plot beside).")] = (
+        Path("results/link_prediction.json")
+    ),
+) -> None:
+    """Train each agent per seed, select on valid MRR, report filtered test metrics."""
+    from benchmarks.common.cli import names, run_or_exit
+
+    chosen = names(agents, "--agents")
+    report = run_or_exit(run_benchmark, split, chosen, seeds, data, make_drink, typer.echo,
+                         workers, epochs)  # fmt: skip
+    typer.echo(markdown_table(report))
+    for path in write_report(report, out):
+        typer.echo(f"wrote {path}")
+
+
+def main() -> None:
+    """``python -m benchmarks.link_prediction``: the same as ``skillkg bench link-prediction``."""
+    typer.run(command)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,11 +1,22 @@
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from typer.testing import CliRunner
 
-from benchmarks.link_prediction import aggregate, index_split, load_split, markdown_table
+from benchmarks.cli import app
+from benchmarks.link_prediction import (
+    aggregate,
+    index_split,
+    load_split,
+    markdown_table,
+    run_benchmark,
+)
+
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def _frame(rows: list[tuple[str, str, str]]) -> pd.DataFrame:
@@ -61,3 +72,63 @@ def test_aggregate_and_table() -> None:
     }
     table = markdown_table(report)
     assert "| transe | 60.00 ± 14.14 |" in table and "41.29" in table
+
+
+def _figures(report: dict) -> list:
+    """Every figure of a report that must not depend on the machine (not the seconds)."""
+    out = []
+    for agent, entry in report["agents"].items():
+        for run in entry["runs"]:
+            curve = [(r["epoch"], r["loss"], r["valid_mrr"]) for r in run["history"]["records"]]
+            out.append((agent, run["seed"], run["filtered"], run["raw"], curve, run["stopped"]))
+    return out
+
+
+@pytest.fixture(scope="module")
+def short_report() -> dict:
+    """DistMult on the make-drink split, 2 seeds, a 12-epoch budget (a few seconds)."""
+    return run_benchmark("", ("distmult",), 2, make_drink=True, progress=lambda _: None, epochs=12)
+
+
+def test_the_same_seeds_give_the_same_figures_in_one_process_or_two(short_report: dict) -> None:
+    again = run_benchmark("", ("distmult",), 2, make_drink=True, progress=lambda _: None,
+                          workers=2, epochs=12)  # fmt: skip
+    assert _figures(again) == _figures(short_report)
+    assert _figures(short_report)[0] != _figures(short_report)[1]  # the seeds differ
+
+
+def test_report_states_budgets_and_their_selection(short_report: dict) -> None:
+    entry = short_report["agents"]["distmult"]
+    budget = entry["budget"]
+    assert budget["epochs"] == 12 and entry["config"]["epochs"] == 12
+    assert budget["stopped"] == {"epochs": 2} and budget["safety_net_fired"] == 0
+    assert "link-prediction-budget" in budget["selection"]
+    assert "overridden to 12" in short_report["budgets"]
+    assert all(run["epochs_run"] == 12 for run in entry["runs"])
+    assert "validation triples" in short_report["hyperparameters"]
+    table = markdown_table(short_report)
+    assert "| 12 (12) |" in table and "safety net fired in no run" in table
+
+
+def test_a_fired_safety_net_is_reported(short_report: dict) -> None:
+    report = json.loads(json.dumps(short_report))
+    report["agents"]["distmult"]["budget"]["safety_net_fired"] = 1
+    assert "safety net fired for distmult (1 run(s))" in markdown_table(report)
+
+
+def test_command_writes_json_table_and_plot(tmp_path: Path) -> None:
+    out = tmp_path / "lp.json"
+    args = ["bench", "link-prediction", "--make-drink", "--agents", "distmult", "--seeds", "1",
+            "--epochs", "3", "--out", str(out)]  # fmt: skip
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert json.loads(out.read_text())["agents"]["distmult"]["budget"]["epochs"] == 3
+    assert out.with_suffix(".md").is_file() and out.with_suffix(".png").is_file()
+
+
+def test_command_bad_input_exits_2_without_writing(tmp_path: Path) -> None:
+    out = tmp_path / "lp.json"
+    result = CliRunner().invoke(app, ["bench", "link-prediction", "--make-drink", "--agents",
+                                      "conve", "--out", str(out)])  # fmt: skip
+    assert result.exit_code == 2 and "unknown link-prediction agent 'conve'" in result.output
+    assert not out.exists()
