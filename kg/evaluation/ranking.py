@@ -39,6 +39,7 @@ Example:
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import torch
 from torch import Tensor
@@ -157,30 +158,54 @@ def _rank_batch(
     return raw_opt, raw_pes, filt_opt, filt_pes
 
 
+@dataclass(frozen=True)
+class _Batch:
+    """One batch of queries of one side, with its filter looked up once."""
+
+    heads: Tensor
+    relations: Tensor
+    tails: Tensor
+    targets: Tensor
+    rows: Tensor | None
+    cols: Tensor | None
+
+
+def _batches(
+    triples: Tensor, side: str, index: FilterIndex | None, batch_size: int
+) -> list[_Batch]:
+    """The batches of one side; ``rows, cols``: the known answers to filter, per batch."""
+    out = []
+    for start in range(0, triples.shape[0], batch_size):
+        h, r, t = triples[start : start + batch_size].unbind(1)
+        anchor, target = (h, t) if side == "tail" else (t, h)
+        rows = cols = None
+        if index is not None:
+            rows, cols = index.lookup(index.query_keys(anchor, r), target)
+        out.append(_Batch(h, r, t, target, rows, cols))
+    return out
+
+
 def _rank_side(
     fn: TailScoreFn | HeadScoreFn,
-    triples: Tensor,
+    batches: list[_Batch],
     side: str,
-    index: FilterIndex | None,
     num_entities: int,
-    batch_size: int,
     device: torch.device | str | None,
 ) -> list[Tensor]:
     """Float64 ``[raw_opt, raw_pes(, filt_opt, filt_pes)]`` ranks of one side, batch by batch."""
     parts: list[tuple[Tensor, ...]] = []
-    for start in range(0, triples.shape[0], batch_size):
-        h, r, t = triples[start : start + batch_size].unbind(1)
-        anchor, target = (h, t) if side == "tail" else (t, h)
+    for batch in batches:
+        h, r, t = batch.heads, batch.relations, batch.tails
         if device is not None:
             h, r, t = h.to(device), r.to(device), t.to(device)
         scores = fn(h, r) if side == "tail" else fn(r, t)
         _check_scores(scores, h.numel(), num_entities, side)
         dev = scores.device
-        rows = cols = None
-        if index is not None:
-            rows, cols = index.lookup(index.query_keys(anchor, r.cpu()), target)
+        rows, cols = batch.rows, batch.cols
+        if rows is not None and cols is not None and rows.device != dev:
             rows, cols = rows.to(dev), cols.to(dev)
-        parts.append(tuple(x.cpu() for x in _rank_batch(scores, target.to(dev), rows, cols)))
+        ranked = _rank_batch(scores, batch.targets.to(dev), rows, cols)
+        parts.append(tuple(x.cpu() for x in ranked))
     return [torch.cat(p).to(torch.float64) for p in zip(*parts, strict=True)]
 
 
@@ -207,8 +232,9 @@ def _score_functions(
 class RankingEvaluator:
     """The ranking of one set of triples, prepared once, run on any number of scorers.
 
-    The triples are checked and the filter indices of both sides are built at construction;
-    :meth:`evaluate` then only scores and counts. Arguments as :func:`evaluate`.
+    The triples are checked, batched, and the known answers of every batch looked up in the
+    filter at construction; :meth:`evaluate` then only scores and counts. Arguments as
+    :func:`evaluate`.
 
     Raises:
         ValueError: On bad ids, shapes or sizes.
@@ -238,11 +264,12 @@ class RankingEvaluator:
             num_relations = int((self.triples if known is None else known)[:, 1].max()) + 1
         self.num_entities, self.num_relations = num_entities, num_relations
         self.batch_size, self.device = batch_size, device
-        #: Filter index per side (``None``: no filter, raw ranks only).
-        self.indices: dict[str, FilterIndex | None] = {
-            side: None if known is None else FilterIndex(known, num_relations, side)
+        self.filtered = known is not None
+        self._batches = {
+            side: _batches(self.triples, side, None if known is None else
+                           FilterIndex(known, num_relations, side), batch_size)
             for side in ("head", "tail")
-        }
+        }  # fmt: skip
 
     def evaluate(
         self, scorer: LinkScorer | TailScoreFn, *, score_heads: HeadScoreFn | None = None
@@ -253,13 +280,12 @@ class RankingEvaluator:
             ValueError: On a bad scorer, or scores of the wrong shape, dtype or NaN.
         """
         functions = dict(zip(("tail", "head"), _score_functions(scorer, score_heads), strict=True))
-        filtered = self.indices["tail"] is not None
-        settings = ("raw", "filtered") if filtered else ("raw",)
+        settings = ("raw", "filtered") if self.filtered else ("raw",)
         ranks: dict[tuple[str, str, str], Tensor] = {}
         with torch.inference_mode():
             for side in ("head", "tail"):
-                counts = _rank_side(functions[side], self.triples, side, self.indices[side],
-                                    self.num_entities, self.batch_size, self.device)  # fmt: skip
+                counts = _rank_side(functions[side], self._batches[side], side,
+                                    self.num_entities, self.device)  # fmt: skip
                 for i, setting in enumerate(settings):
                     opt, pes = counts[2 * i], counts[2 * i + 1]
                     ranks[(setting, side, "optimistic")] = opt
@@ -277,8 +303,9 @@ class RankingEvaluator:
 
         Both sides, realistic ranks, filtered (raw when no filter was given).
         """
-        setting = "filtered" if self.indices["tail"] is not None else "raw"
-        return float(self.evaluate(scorer).metrics("both", "realistic", setting)["mrr"])
+        setting = "filtered" if self.filtered else "raw"
+        ranks = self.evaluate(scorer).get_ranks("both", "realistic", setting)
+        return float(ranks.reciprocal().mean())
 
 
 def evaluate(
