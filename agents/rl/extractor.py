@@ -25,9 +25,11 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import Tensor, nn
 from torch_geometric.data import Batch
-from torch_geometric.nn import GINEConv, RGCNConv
+from torch_geometric.nn import GINEConv
 
-__all__ = ["GRAPH_KEYS", "BasisRGCNConv", "FeatureLayout", "GraphExtractor", "unpad"]
+from agents.kge.rgcn import BasisRGCNConv
+
+__all__ = ["GRAPH_KEYS", "FeatureLayout", "GraphExtractor", "unpad"]
 
 #: The observation keys that hold the graph (every other key is an "extra").
 GRAPH_KEYS: tuple[str, ...] = (
@@ -133,38 +135,14 @@ def unpad(obs: dict[str, Tensor], inverse_edges: bool = True) -> tuple[Batch, Te
     return batch, task, candidates
 
 
-class BasisRGCNConv(RGCNConv):
-    r"""PyG ``RGCNConv`` (basis decomposition, mean per relation), vectorised over relations.
-
-    ``x'_i = W_0 x_i + b + sum_r mean_{j in N_r(i)} W_r x_j`` with ``W_r = sum_b a_rb V_b``.
-    Same parameters and result as the parent, in one pass over the edges (the parent loops
-    over the relations without ``pyg-lib``, about 15x slower here).
-
-    Shapes:
-        ``x [n, in], edge_index [2, E], edge_type [E] -> [n, out]``.
-    """
-
-    def forward(self, x: Tensor, edge_index: Tensor, edge_type: Tensor) -> Tensor:  # type: ignore[override]
-        """Convolve ``x`` over the typed edges (messages flow source -> target)."""
-        n, bases, out_dim = x.shape[0], self.num_bases, self.out_channels
-        basis = self.weight.permute(1, 0, 2).reshape(self.in_channels_l, bases * out_dim)
-        projected = (x @ basis).view(n, bases, out_dim)
-        src, dst = edge_index[0], edge_index[1]
-        message = (self.comp[edge_type].unsqueeze(-1) * projected[src]).sum(1)
-        key = dst * self.num_relations + edge_type
-        count = torch.bincount(key, minlength=n * self.num_relations).clamp(min=1)
-        message = message / count[key].unsqueeze(-1).to(message.dtype)
-        out = (x @ self.root).index_add(0, dst, message)
-        return out + self.bias if self.bias is not None else out
-
-
 class GraphExtractor(BaseFeaturesExtractor):
     """Relational GNN over the observed neighbourhood; reads out the task and the candidates.
 
     Node input: ``node_features`` (plus a learnt embedding of ``node_id`` when
     ``node_id_dim > 0``: KB-wide concept identity such as ``can.o`` or ``liquid.o``; unknown
     and padding ids share one row), projected to ``hidden``. Then ``layers`` convolutions
-    (``conv="rgcn"``: PyG ``RGCNConv`` with basis decomposition, as :class:`BasisRGCNConv`;
+    (``conv="rgcn"``: PyG ``RGCNConv`` with basis decomposition, vectorised as
+    :class:`agents.kge.rgcn.BasisRGCNConv`, the link-prediction R-GCN's convolution;
     ``"gine"``: ``GINEConv`` with a learnt edge-type embedding) over the edges and their
     inverses (``2 R`` types), ReLU and a residual connection after each.
 

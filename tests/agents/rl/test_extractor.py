@@ -4,9 +4,8 @@ import numpy as np
 import pytest
 import torch
 from stable_baselines3.common.preprocessing import preprocess_obs
-from torch_geometric.nn import RGCNConv
 
-from agents.rl.extractor import BasisRGCNConv, GraphExtractor, unpad
+from agents.rl.extractor import GraphExtractor, unpad
 from tests.agents.rl.conftest import stack
 
 
@@ -83,15 +82,6 @@ def test_masked_candidate_reads_zeros(template_env, raw_observations):
     _, cands, mask, _ = extractor.layout.split(features)
     assert not mask[0, 3] and mask[0, [0, 1, 2, 4]].all()
     assert torch.equal(cands[0, 3], torch.zeros(8))
-
-
-def test_basis_rgcn_matches_pyg():
-    torch.manual_seed(0)
-    ours, pyg = BasisRGCNConv(16, 8, 10, num_bases=4), RGCNConv(16, 8, 10, num_bases=4)
-    ours.load_state_dict(pyg.state_dict())
-    x = torch.randn(30, 16)
-    edge_index, edge_type = torch.randint(0, 30, (2, 100)), torch.randint(0, 10, (100,))
-    torch.testing.assert_close(ours(x, edge_index, edge_type), pyg(x, edge_index, edge_type))
 
 
 def test_bad_arguments_are_named(template_env):
