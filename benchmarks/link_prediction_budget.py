@@ -140,7 +140,11 @@ def run_selection(
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            runs = list(pool.map(validation_run, *zip(*jobs, strict=True)))
+            futures = [pool.submit(validation_run, *job) for job in jobs]
+            runs = []
+            for job, future in zip(jobs, futures, strict=True):
+                runs.append(future.result())
+                progress(f"[link-prediction budget] {job[1].name}: {job[0]} seed {job[2]} done")
     else:
         runs = []
         for job in jobs:
