@@ -72,7 +72,17 @@ from kg.store import KnowledgeBase
 from kg.store.export import GraphIndex
 from kg.transfer import task_objects
 
-__all__ = ["EmbeddingAgent"]
+__all__ = ["EmbeddingAgent", "kb_triples"]
+
+
+def kb_triples(kb: KnowledgeBase) -> tuple[Tensor, tuple[str, ...]]:
+    """The knowledge base's triples as ``[n, 3]`` ids and the entity names (id order).
+
+    Relation ids are positions in :data:`kg.schema.RELATIONS`.
+    """
+    index = GraphIndex.build(kb)
+    triples = np.stack([index.edge_index[0], index.edge_type, index.edge_index[1]], 1)
+    return torch.from_numpy(triples).long(), tuple(index.names)
 
 
 def _task_objects(kb: KnowledgeBase, task: str) -> list[str]:
@@ -161,14 +171,11 @@ class EmbeddingAgent(Agent):
         Raises:
             ValueError: If the knowledge base holds no triples.
         """
-        index = GraphIndex.build(kb)
-        if index.edge_type.size == 0:
+        triples, names = kb_triples(kb)
+        if triples.shape[0] == 0:
             raise ValueError(f"{self.name}: the knowledge base holds no triples to learn from")
-        triples = torch.from_numpy(
-            np.stack([index.edge_index[0], index.edge_type, index.edge_index[1]], 1)
-        )
         train, valid = split_validation(triples, self.valid_fraction, seed=self.seed)
-        num_entities, num_relations = len(index.names), len(RELATIONS)
+        num_entities, num_relations = len(names), len(RELATIONS)
         validate = None
         if valid.shape[0]:  # filtered with every triple of the knowledge base
             validate = RankingEvaluator(valid, num_entities, triples,
@@ -182,7 +189,7 @@ class EmbeddingAgent(Agent):
             validate=validate,
             seed=self.seed,
         )
-        self._set_index(index.names)
+        self._set_index(names)
         if self.select_weights:
             self.select_choice_weights(kb)
         return self

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     import pandas as pd
     import torch
 
-    from agents.kge import KGEConfig
+    from agents.kge import History, KGEConfig
 
 __all__ = [
     "AGENTS",
@@ -47,6 +47,7 @@ __all__ = [
     "plot",
     "run_agent",
     "run_benchmark",
+    "train_on_split",
     "write_report",
 ]
 
@@ -174,25 +175,41 @@ def agent_config(agent: str, epochs: int | None = None) -> KGEConfig:
     return config if epochs is None else dataclasses.replace(config, epochs=epochs)
 
 
+def train_on_split(
+    agent: str, split: IdSplit, seed: int, config: KGEConfig
+) -> tuple[torch.nn.Module, History]:
+    """Train one agent on the train triples, early stopping on the valid MRR, on one thread.
+
+    The validation MRR is the reported protocol: filtered with train + valid, both sides,
+    realistic ranks (:meth:`kg.evaluation.ranking.RankingEvaluator.mrr`).
+    """
+    import torch
+
+    from agents.kge import train_kge
+    from kg.evaluation.ranking import RankingEvaluator
+
+    torch.set_num_threads(1)  # the same arithmetic in one process or many
+    n, r = len(split.entities), len(split.relations)
+    validation = RankingEvaluator(split.valid, n, torch.cat([split.train, split.valid]),
+                                  num_relations=r)  # fmt: skip
+    return train_kge(agent, split.train, n, r, config, validation.mrr, seed=seed)
+
+
 def run_agent(
     agent: str, split: IdSplit, seed: int, config: KGEConfig | None = None
 ) -> dict[str, object]:
     """Train one agent with one seed and evaluate it on the test split (on one thread)."""
     import torch
 
-    from agents.kge import train_kge
-    from kg.evaluation.ranking import RankingEvaluator, evaluate
+    from kg.evaluation.ranking import evaluate
 
-    torch.set_num_threads(1)  # the same arithmetic in one process or many
     config = config if config is not None else agent_config(agent)
-    n, r = len(split.entities), len(split.relations)
-    validation = RankingEvaluator(split.valid, n, torch.cat([split.train, split.valid]),
-                                  num_relations=r)  # fmt: skip
     begin = time.perf_counter()
-    model, history = train_kge(agent, split.train, n, r, config, validation.mrr, seed=seed)
+    model, history = train_on_split(agent, split, seed, config)
     train_seconds = time.perf_counter() - begin
     known_test = torch.cat([split.train, split.valid, split.test])
-    result = evaluate(model, split.test, n, known_test, num_relations=r)
+    result = evaluate(model, split.test, len(split.entities), known_test,
+                      num_relations=len(split.relations))  # fmt: skip
     return {
         "agent": agent,
         "seed": seed,

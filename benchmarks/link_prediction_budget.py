@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from benchmarks.link_prediction import AGENTS, IdSplit, agent_config, load_split
+from benchmarks.link_prediction import AGENTS, IdSplit, agent_config, load_split, train_on_split
 
 if TYPE_CHECKING:
     from agents.kge import KGEConfig
@@ -73,16 +73,7 @@ def select_line_samples(mean_mrr: dict[int, float], tolerance: float) -> int:
 
 def validation_run(agent: str, split: IdSplit, seed: int, config: KGEConfig) -> dict[str, object]:
     """Train one agent with one seed, early stopping on the validation MRR; no test scoring."""
-    import torch
-
-    from agents.kge import train_kge
-    from kg.evaluation.ranking import RankingEvaluator
-
-    torch.set_num_threads(1)
-    n, r = len(split.entities), len(split.relations)
-    validation = RankingEvaluator(split.valid, n, torch.cat([split.train, split.valid]),
-                                  num_relations=r)  # fmt: skip
-    _, history = train_kge(agent, split.train, n, r, config, validation.mrr, seed=seed)
+    _, history = train_on_split(agent, split, seed, config)
     return {
         "agent": agent,
         "split": split.name,

@@ -2,14 +2,13 @@ import numpy as np
 import pytest
 import torch
 
-from agents.embedding import EmbeddingAgent
+from agents.embedding import EmbeddingAgent, kb_triples
 from agents.kge import CONFIGS, LineBFSConfig, split_validation
 from agents.registry import AGENTS, make_agent
 from kg.evaluation.ranking import evaluate
 from kg.makedrink import build_make_drink_kb
 from kg.schema import RELATIONS
 from kg.store import MemoryStore
-from kg.store.export import GraphIndex
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -72,12 +71,10 @@ def test_every_embedding_agent_fits_and_chooses(name, kb):
 def test_early_stopping_mrr_is_the_evaluators(name, kb):
     """The agent stops on the benchmark's protocol: filtered (every KB triple), both sides."""
     agent = EmbeddingAgent(name, quick(name), seed=2, valid_fraction=0.1).fit(kb)
-    index = GraphIndex.build(kb)
-    triples = torch.from_numpy(
-        np.stack([index.edge_index[0], index.edge_type, index.edge_index[1]], 1)
-    )
+    triples, names = kb_triples(kb)
+    assert names == agent.names
     _, valid = split_validation(triples, 0.1, seed=2)
-    result = evaluate(agent.model, valid, len(index.names), triples, num_relations=len(RELATIONS))
+    result = evaluate(agent.model, valid, len(names), triples, num_relations=len(RELATIONS))
     assert agent.history.best_valid_mrr == pytest.approx(result.metrics()["mrr"], abs=1e-12)
     assert agent.history.best_valid_mrr == max(r.valid_mrr for r in agent.history.records)
 
