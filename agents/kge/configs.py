@@ -60,7 +60,7 @@ class KGEConfig:
     """
 
     dim: int = 200
-    epochs: int = 1000
+    epochs: int = 250  # selected on validation (SELECTION); each model sets its own
     batch_size: int = 256
     lr: float = 0.01
     objective: Literal["1-n", "margin"] = "1-n"
@@ -100,6 +100,7 @@ class TransEConfig(KGEConfig):
     """
 
     dim: int = 100
+    epochs: int = 250  # validation runs' latest best epoch: 185 (SELECTION)
     p_norm: float = 2.0
     normalize: bool = False
     squared: bool = False
@@ -109,6 +110,7 @@ class TransEConfig(KGEConfig):
 class DistMultConfig(KGEConfig):
     """DistMult: ``dropout`` on the query vector."""
 
+    epochs: int = 150  # validation runs' latest best epoch: 120 (SELECTION)
     lr: float = 3e-3
     label_smoothing: float = 0.1
     dropout: float = 0.0
@@ -119,6 +121,7 @@ class RGCNConfig(KGEConfig):
     """R-GCN encoder (basis decomposition) + DistMult decoder."""
 
     dim: int = 100
+    epochs: int = 200  # validation runs' latest best epoch: 140 (SELECTION)
     batch_size: int = 1024
     eval_every: int = 10
     patience: int = 3
@@ -133,11 +136,15 @@ class LineBFSTransEConfig(TransEConfig):
     """LINE-BFS pretraining, then TransE with 1-N cross-entropy (paper section 5.2).
 
     Attributes:
-        line: LINE-BFS hyperparameters (its ``dim`` is ignored: the TransE ``dim`` is used).
+        line: LINE-BFS hyperparameters (its ``dim`` is ignored: the TransE ``dim`` is used);
+            the pretraining budget ``line.samples`` is 250,000 edge samples, selected on
+            validation (:data:`SELECTION`; :class:`~kg.embedding.line_bfs.LineBFSConfig`'s
+            own default, used by entity alignment, is unchanged).
         init_scale: Mean norm of the initial entity vectors; default: TransE's init.
     """
 
-    line: LineBFSConfig = field(default_factory=LineBFSConfig)
+    epochs: int = 200  # validation runs' latest best epoch: 145 (SELECTION)
+    line: LineBFSConfig = field(default_factory=lambda: LineBFSConfig(samples=250_000))
     init_scale: float | None = None
 
     def __post_init__(self) -> None:
@@ -152,17 +159,25 @@ BUDGET_COMMAND = (
     "--line-samples 250000,500000,1000000,2000000 (report: results/link_prediction/budget.json)"
 )
 
+_EPOCHS_RULE = (
+    "epochs: the smallest multiple of 50 >= 1.25 x the latest best-validation epoch of 6 "
+    "validation runs (3 seeds on each of the make-drink and paper splits, at most 1000 epochs, "
+    "every one ended by early stopping)"
+)
+
 #: How the defaults were selected, per model (``"*"``: the rule shared by every model).
 SELECTION: dict[str, str] = {
     "hyperparameters": "dim, lr, batch_size, label_smoothing, dropout, eval_every and patience "
     "tuned by hand on the validation triples of the SkillKG paper split (never on test)",
-    "*": "epochs: the smallest multiple of 50 >= 1.25 x the latest best-validation epoch over "
-    "3 seeds on the make-drink and paper splits' validation triples; early stopping on valid "
-    "MRR (eval_every, patience) ends training before it; selected by " + BUDGET_COMMAND,
-    "line-bfs": "epochs: as every model (at the selected pretraining budget); line.samples: "
-    "the smallest LINE-BFS pretraining budget whose validation MRR (mean over the make-drink "
-    "and paper splits, 3 seeds) is within 0.002 of the best one tried; selected by "
-    + BUDGET_COMMAND,
+    "*": f"{_EPOCHS_RULE}; early stopping on valid MRR (eval_every, patience) usually ends "
+    f"training first; selected by {BUDGET_COMMAND}",
+    "transe": f"epochs 250 (latest best epoch 185); {_EPOCHS_RULE}; selected by {BUDGET_COMMAND}",
+    "distmult": f"epochs 150 (latest best epoch 120); {_EPOCHS_RULE}; selected by {BUDGET_COMMAND}",
+    "rgcn": f"epochs 200 (latest best epoch 140); {_EPOCHS_RULE}; selected by {BUDGET_COMMAND}",
+    "line-bfs": "line.samples 250,000: the smallest LINE-BFS pretraining budget whose "
+    "validation MRR (mean over the make-drink and paper splits, 3 seeds) is within 0.002 of "
+    "the best of 250k/500k/1M/2M (250k: 0.6103, 500k: 0.6066, 1M: 0.6016, 2M: 0.6023); "
+    f"epochs 200 (latest best epoch 145 at 250k); {_EPOCHS_RULE}; selected by {BUDGET_COMMAND}",
 }
 
 #: Model name -> its config class.

@@ -11,6 +11,8 @@ from benchmarks.link_prediction_budget import run_selection, select_epochs, sele
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
+ROOT = Path(__file__).resolve().parents[2]
+
 
 def test_epoch_budget_rule() -> None:
     assert select_epochs([40, 100, 65], margin=1.25, step=50, cap=1000) == 150  # 125 -> 150
@@ -58,3 +60,26 @@ def test_bad_input_exits_2() -> None:
     assert result.exit_code == 2 and "--line-samples takes whole numbers" in result.output
     with pytest.raises(ValueError, match="unknown link-prediction agent 'conve'"):
         run_selection(("make-drink",), ("conve",), progress=lambda _: None)
+
+
+def test_the_defaults_are_the_committed_selection() -> None:
+    """The agents' budgets are what the committed selection report selects, recomputed here."""
+    from agents.kge import CONFIGS
+
+    report = json.loads((ROOT / "results/link_prediction/budget.json").read_text())
+    assert set(report["splits"]) == {"make-drink", "paper"} and report["seeds"] == 3
+    for agent, entry in report["selected"].items():
+        runs = [r for r in report["runs"] if r["agent"] == agent]
+        assert all(set(r) >= {"best_epoch", "best_valid_mrr", "curve"} for r in runs)
+        if agent == "line-bfs":
+            means = {}
+            for samples in {r["line_samples"] for r in runs}:
+                mrrs = [r["best_valid_mrr"] for r in runs if r["line_samples"] == samples]
+                means[samples] = sum(mrrs) / len(mrrs)
+            assert entry["line_samples"] == select_line_samples(means, 0.002)
+            assert CONFIGS[agent]().line.samples == entry["line_samples"]
+            runs = [r for r in runs if r["line_samples"] == entry["line_samples"]]
+        assert len(runs) == 6 and all(r["stopped"] == "patience" for r in runs)
+        best = [r["best_epoch"] for r in runs]
+        assert entry["epochs"] == select_epochs(best, 1.25, 50, report["max_epochs"])
+        assert CONFIGS[agent]().epochs == entry["epochs"], agent
