@@ -5,9 +5,10 @@ validation MRR (filtered with train + valid), and evaluated once on the test spl
 with train + valid + test, on both sides, with realistic 1-based ranks; raw ranks are reported
 too. The test split is never used for model selection. Budgets are epochs (selected on
 validation: :mod:`benchmarks.link_prediction_budget`), never seconds, and every run trains and
-evaluates on one thread, so a seed gives the same figures on any machine and with any number
-of worker processes; the report says how each budget and hyperparameter was selected and
-whether the wall-clock safety net (``max_seconds``) fired in any run.
+evaluates on one thread, so a seed's figures depend neither on the machine's speed nor on the
+number of worker processes (bit for bit where the math library takes the same code path; see
+:mod:`agents.kge.training`); the report says how each budget and hyperparameter was selected
+and whether the wall-clock safety net (``max_seconds``) fired in any run.
 
 Run ``skillkg bench link-prediction --split paper --agents transe,distmult --seeds 3``
 (``python -m benchmarks.link_prediction`` is the same command).

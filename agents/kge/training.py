@@ -4,8 +4,10 @@ One trainer for every model: seeded mini-batches, Adam, and either the 1-N cross
 ("1vsAll": a softmax over all tails of ``(h, r, ?)`` and over all heads of ``(?, r, t)``,
 with label smoothing) or PyG's margin-ranking loss over random negatives.
 
-Budgets are counted in epochs, never in seconds, so the same seed gives the same model on any
-machine: training runs at most ``config.epochs`` epochs; every ``eval_every`` epochs the
+Budgets are counted in epochs, never in seconds, so a seed's model does not depend on the
+machine's speed or load (it repeats to the bit wherever the math library takes the same code
+path; matrix products may differ in the last bits between CPU types, which early stopping can
+amplify): training runs at most ``config.epochs`` epochs; every ``eval_every`` epochs the
 caller's ``validate(model) -> float`` (a validation MRR, e.g.
 :meth:`kg.evaluation.ranking.RankingEvaluator.mrr`) is called, training stops after
 ``patience`` evaluations without improvement, and the best state is restored.
