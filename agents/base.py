@@ -3,7 +3,7 @@
 An agent is fitted on a knowledge base. Given a new task (a task node of the knowledge base,
 possibly never seen in a template) and the list of prior templates, it chooses one prior;
 the knowledge base then transfers that prior's action sequence to the new task's objects
-(:func:`kg.transfer.transfer`). Evaluation lives in ``benchmarks``, never here.
+(:func:`kg.transfer.transfer`). Judging the choices (skill transfer) lives in ``benchmarks``.
 
 The embedding agents' models also score triples ``(h, r, t)``: they implement
 :class:`kg.evaluation.scorers.LinkScorer`, which the link-prediction benchmark ranks.
