@@ -17,7 +17,7 @@ runner = CliRunner()
 
 COMMANDS = (
     "alignment", "env-speed", "evaluator-speed", "extraction", "kb-query", "link-prediction",
-    "oracle",
+    "link-prediction-budget", "oracle",
     "physics-speed", "rl", "skill-transfer",
 )  # fmt: skip
 
