@@ -61,3 +61,15 @@ class UnknownEntityError(StoreError, KeyError):
 
     def __str__(self) -> str:
         return f"unknown entity {self.name!r}"
+
+
+class EntityExistsError(StoreError):
+    """A write that must create an entity found one of that name already there."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        super().__init__(f"entity {name!r} exists already; nothing was written")
+
+
+class ArgumentError(KGError, ValueError):
+    """An argument value a ``kg`` function or command does not accept."""

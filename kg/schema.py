@@ -116,6 +116,12 @@ COMPLEMENT_RELATIONS: tuple[str, ...] = (
 
 _HASH_PATTERN = re.compile(r"^(?P<stem>.+)_(?P<id>[A-Za-z0-9]{6})$")
 
+#: The longest entity name, in characters, that every backend stores and indexes. Neo4j keys
+#: its ``(namespace, name)`` index entries in about 8 KB (a longer name is refused there);
+#: 256 characters of up to 4 UTF-8 bytes each stay well inside that, and are over five times
+#: the longest name of SkillKG (45 characters).
+MAX_NAME_LENGTH = 256
+
 
 @dataclass(frozen=True)
 class ParsedName:
@@ -154,8 +160,16 @@ def layer_of(name: str) -> Layer:
         The layer of the entity.
 
     Raises:
-        SchemaError: If the name has no suffix or an unknown one.
+        SchemaError: If the name has no suffix or an unknown one, or is longer than
+            :data:`MAX_NAME_LENGTH`.
     """
+    if not isinstance(name, str):
+        raise SchemaError(f"an entity name must be a string, got {type(name).__name__}")
+    if len(name) > MAX_NAME_LENGTH:
+        raise SchemaError(
+            f"entity name {name[:40]!r}... has {len(name)} characters; names are limited to "
+            f"{MAX_NAME_LENGTH} (kg.schema.MAX_NAME_LENGTH) so that every backend can index them"
+        )
     stem, dot, suffix = name.rpartition(".")
     if not dot or not stem:
         raise SchemaError(

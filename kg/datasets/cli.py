@@ -1,7 +1,7 @@
 """The ``skillkg data`` commands: fetch the published files, show counts, write a clean split.
 
 The commands are thin: the work is done by :mod:`kg.datasets`. Errors of the ``kg`` package
-are printed as one line on standard error with exit status 1.
+(and bad option values) are printed as one line on standard error with exit status 2.
 
 Example:
     $ skillkg data fetch
@@ -41,12 +41,12 @@ DataOption = Annotated[
 
 
 def _run(action: Callable[[], T]) -> T:
-    """Run ``action``; print a ``kg`` or value error as one line and exit with status 1."""
+    """Run ``action``; print a ``kg`` or value error as one line and exit with status 2."""
     try:
         return action()
     except (KGError, ValueError, OSError) as error:
         typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
+        raise typer.Exit(code=2) from None
 
 
 @data_app.command("fetch")

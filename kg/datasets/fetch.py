@@ -30,6 +30,7 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
+from kg.cache import cache_root
 from kg.errors import KGError
 
 #: The commit of ``tsingmr/SkillKG`` whose files the checksums below describe.
@@ -37,7 +38,6 @@ COMMIT = "e2df0edf1f6482efc82f3432741ce108646a8ad8"
 #: Base URL of the raw files at :data:`COMMIT`; a file's URL is ``<base>/<remote path>``.
 DEFAULT_URL = f"https://raw.githubusercontent.com/tsingmr/SkillKG/{COMMIT}"
 #: Environment variable naming the cache folder (default ``~/.cache/skillkg-gym``).
-CACHE_ENV = "SKILLKG_CACHE"
 _CHUNK = 1 << 16  # bytes read per network call
 _TIMEOUT_S = 60.0  # seconds before a stalled download fails
 
@@ -120,8 +120,7 @@ FILES: tuple[RemoteFile, ...] = (
 
 def default_cache_dir() -> Path:
     """Return the project's cache folder: ``$SKILLKG_CACHE`` or ``~/.cache/skillkg-gym``."""
-    env = os.environ.get(CACHE_ENV)
-    return Path(env).expanduser() if env else Path.home() / ".cache" / "skillkg-gym"
+    return cache_root()
 
 
 def default_data_dir() -> Path:

@@ -27,7 +27,7 @@ import pandas as pd
 
 from kg.datasets import tsv
 from kg.datasets.fetch import default_data_dir, is_complete
-from kg.errors import DataFormatError, DataNotFoundError, SchemaError
+from kg.errors import ArgumentError, DataFormatError, DataNotFoundError, SchemaError
 from kg.schema import RELATIONS, layer_of
 from kg.store.base import Entity, KnowledgeBase, Triple
 
@@ -253,12 +253,13 @@ def load_skillkg(path: Path | None = None, variant: str = "meta") -> SkillKGData
         The loaded data.
 
     Raises:
-        ValueError: If ``variant`` is unknown.
+        ArgumentError: If ``variant`` is unknown (a ``ValueError`` too).
         DataNotFoundError: If the directory or one of its files is missing.
-        DataFormatError: If a file is malformed (the message names file and line).
+        DataFormatError: If a file is malformed (the message names file and line), or a file
+            of entities, relations or triples holds none.
     """
     if variant not in VARIANTS:
-        raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
+        raise ArgumentError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
     root = resolve_data_root(path)
     layout = detect_layout(root)
     if layout is None:
@@ -310,6 +311,7 @@ def _read_dict(
         tsv.first_seen(ids, ident, path, number, "id")
         tsv.first_seen(names, name, path, number, "name")
         rows.append((ident, check(name, path, number, notes)))
+    tsv.require_rows(path, len(rows), "names", "id<TAB>name")
     rows.sort()
     return tuple(name for _, name in rows), {ident: pos for pos, (ident, _) in enumerate(rows)}
 
@@ -321,8 +323,13 @@ def _read_triples(
     relations: tuple[str, ...],
     source: str,
     entities: tuple[str, ...],
+    required: bool = True,
 ) -> pd.DataFrame:
-    """Read a triple file into a categorical frame; ``entity`` maps a field to a position."""
+    """Read a triple file into a categorical frame; ``entity`` maps a field to a position.
+
+    Raises:
+        DataFormatError: If a line is malformed, or ``required`` and the file holds no triple.
+    """
     relation_pos = {name: pos for pos, name in enumerate(relations)}
     heads, rels, tails = [], [], []
     for number, (head, relation, tail) in tsv.rows(path, columns):
@@ -331,6 +338,8 @@ def _read_triples(
         heads.append(entity(head, number))
         rels.append(tsv.lookup(relation_pos, relation, path, number, "relation", source))
         tails.append(entity(tail, number))
+    if required:
+        tsv.require_rows(path, len(heads), "triples", "<TAB>".join(columns))
     entity_index = pd.Index(entities)
     return pd.DataFrame(
         {
@@ -355,8 +364,9 @@ def _load_split(folder: Path) -> SkillKGData:
         def entity(name: str, number: int, path: Path = path) -> int:
             return tsv.lookup(entity_pos, name, path, number, "entity", "entities.dict")
 
+        # valid and test may be empty (a split of a small graph holds nothing out); train may not
         frames[split] = _read_triples(
-            path, TRIPLE_COLUMNS, entity, relations, "relations.dict", entities
+            path, TRIPLE_COLUMNS, entity, relations, "relations.dict", entities, split == "train"
         )
     return SkillKGData(SPLIT_LAYOUT, folder, entities, relations, {}, frames, tuple(notes))
 
@@ -393,4 +403,5 @@ def _read_relations(path: Path, notes: list[str]) -> tuple[str, ...]:
     for number, (name,) in tsv.rows(path, ("relation",)):
         tsv.first_seen(names, name, path, number, "relation")
         _relation_name(name, path, number, notes)
+    tsv.require_rows(path, len(names), "relations", "one name a line")
     return tuple(names)

@@ -52,6 +52,18 @@ def rows(path: Path, columns: tuple[str, ...], rest: bool = False) -> Iterator[t
         yield number, fields
 
 
+def require_rows(path: Path, count: int, what: str, spec: str) -> None:
+    """Raise :class:`DataFormatError` when a file that must hold ``what`` holds nothing.
+
+    A SkillKG file without a single row is a truncated download or a wrong file, never a
+    knowledge base of zero triples.
+    """
+    if count == 0:
+        raise DataFormatError(
+            path, f"holds no {what} (expected lines {spec}); the file is empty or blank"
+        )
+
+
 def parse_id(value: str, path: Path, number: int) -> int:
     """Parse a non-negative integer id found on line ``number`` of ``path``."""
     if not value.isdigit():

@@ -46,16 +46,16 @@ def test_fetch_command(mirror: Path, tmp_path: Path) -> None:
     again = runner.invoke(
         data_app, ["fetch", "--dest", str(dest), "--url", "file:///nowhere", "--force"]
     )
-    assert again.exit_code == 1
+    assert again.exit_code == 2
     assert "could not download" in again.output
 
 
-def test_errors_are_one_line_with_status_1(tmp_path: Path) -> None:
+def test_errors_are_one_line_with_status_2(tmp_path: Path) -> None:
     result = runner.invoke(data_app, ["stats", "--data", str(tmp_path / "nope")])
-    assert result.exit_code == 1
+    assert result.exit_code == 2
     assert "error:" in result.output and "Traceback" not in result.output
     bad = runner.invoke(data_app, ["stats", "--data", str(tmp_path), "--variant", "x"])
-    assert bad.exit_code == 1 and "split, meta, skillkg" in bad.output
+    assert bad.exit_code == 2 and "split, meta, skillkg" in bad.output
 
 
 def test_split_command_on_a_small_source(tmp_path: Path) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from kg.datasets import load_skillkg
-from kg.errors import DataFormatError, DataNotFoundError
+from kg.errors import ArgumentError, DataFormatError, DataNotFoundError
 
 from .conftest import write
 
@@ -118,3 +118,30 @@ def test_missing_meta_file(meta_dir: Path, missing: str) -> None:
     (meta_dir / missing).unlink()
     with pytest.raises(DataNotFoundError, match=f"lacks {missing}"):
         load_skillkg(meta_dir)
+
+
+@pytest.mark.parametrize("file", ["gt2id.txt", "entity2text.txt", "relations.txt"])
+def test_an_empty_meta_file_is_an_error(meta_dir: Path, file: str) -> None:
+    (meta_dir / file).write_text("\n  \n", encoding="utf-8")
+    with pytest.raises(DataFormatError, match="holds no") as caught:
+        load_skillkg(meta_dir)
+    assert caught.value.path.name == file and "empty" in str(caught.value)
+
+
+@pytest.mark.parametrize("file", ["train.txt", "entities.dict", "relations.dict"])
+def test_an_empty_split_file_is_an_error(split_dir: Path, file: str) -> None:
+    (split_dir / file).write_text("", encoding="utf-8")
+    with pytest.raises(DataFormatError, match="holds no") as caught:
+        load_skillkg(split_dir)
+    assert caught.value.path.name == file
+
+
+def test_an_empty_valid_or_test_split_is_allowed(split_dir: Path) -> None:
+    (split_dir / "valid.txt").write_text("", encoding="utf-8")
+    assert load_skillkg(split_dir).stats()["splits"]["valid"] == {"lines": 0, "unique": 0}
+
+
+def test_an_unknown_variant_is_an_argument_error(meta_dir: Path) -> None:
+    with pytest.raises(ArgumentError, match="split, meta, skillkg"):
+        load_skillkg(meta_dir.parent, variant="bogus")
+    assert issubclass(ArgumentError, ValueError)
