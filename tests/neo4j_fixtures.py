@@ -2,7 +2,9 @@
 
 Tests that need Neo4j are marked ``@pytest.mark.neo4j`` and take :func:`neo4j_settings` (or
 :func:`neo4j_driver`). Where to connect comes from ``SKILLKG_NEO4J_URI`` / ``_USER`` /
-``_PASSWORD``, else from the dev server started with ``skillkg kb neo4j start``. When no server
+``_PASSWORD``, else from the test server started with ``skillkg kb neo4j start``; once it
+answers, the fixture sets the three variables for the rest of the session, so that stores the
+tests open without settings (and the processes they start) reach the same server. When no server
 answers, the tests fail, so that CI can never pass by skipping them; set
 ``SKILLKG_ALLOW_NO_NEO4J=1`` to skip them instead on a machine without Neo4j.
 """
@@ -22,18 +24,25 @@ from kg.neo4j_server import (
     check_bolt,
     connection_settings,
 )
+from kg.store.neo4j_settings import ENV_PASSWORD, ENV_URI, ENV_USER
 
 ALLOW_NO_NEO4J = "SKILLKG_ALLOW_NO_NEO4J"
 
 
 @pytest.fixture(scope="session")
-def neo4j_settings() -> ConnectionSettings:
+def neo4j_settings() -> Iterator[ConnectionSettings]:
     """Connection settings of a Neo4j server that answers Bolt with them."""
     settings = connection_settings()
     where = f"{settings.uri} (settings from {settings.source})"
     try:
         check_bolt(settings.uri, settings.user, settings.password, timeout_s=5.0)
-        return settings
+        patch = pytest.MonkeyPatch()
+        patch.setenv(ENV_URI, settings.uri)
+        patch.setenv(ENV_USER, settings.user)
+        patch.setenv(ENV_PASSWORD, settings.password or "")
+        yield settings
+        patch.undo()
+        return
     except BoltAuthError as e:
         # A server answers: wrong credentials are a configuration error, never a skip.
         refused = f"{e}; check SKILLKG_NEO4J_USER / SKILLKG_NEO4J_PASSWORD ({where})"

@@ -2,8 +2,12 @@
 
 ``start`` writes human messages to stderr and only ``export`` lines to stdout, so that
 ``eval "$(skillkg kb neo4j start)"`` sets ``SKILLKG_NEO4J_URI``, ``SKILLKG_NEO4J_USER`` and
-``SKILLKG_NEO4J_PASSWORD`` in the calling shell. Exit codes: 0 success; 1 failure (message on
-stderr); ``status``: 1 when the server runs but Bolt does not answer, 3 when none runs.
+``SKILLKG_NEO4J_PASSWORD`` in the calling shell. The password itself is never printed: the
+export line reads it from the server's password file (mode 0600) when the shell runs it, and
+the messages say where that file is. Clients need no exports at all on this machine: the
+server writes a connection file that the Neo4j store reads (:mod:`kg.store.neo4j_settings`).
+Exit codes: 0 success; 1 failure (message on stderr); ``status``: 1 when the server runs but
+Bolt does not answer, 3 when none runs.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ import typer
 from kg.neo4j_server import server
 from kg.neo4j_server.errors import Neo4jServerError
 from kg.neo4j_server.paths import DEFAULT_PORT, DEFAULT_USER, ENV_PASSWORD, ServerPaths
-from kg.neo4j_server.settings import ConnectionSettings
+from kg.neo4j_server.settings import export_lines
 from kg.neo4j_server.state import ServerInfo, live_server
 
 neo4j_app = typer.Typer(
@@ -44,9 +48,8 @@ def _fail(error: Exception) -> typer.Exit:
     return typer.Exit(1)
 
 
-def _exports(info: ServerInfo) -> None:
-    settings = ConnectionSettings(info.uri, info.user, info.password, "state")
-    for line in settings.export_lines():
+def _exports(info: ServerInfo, paths: ServerPaths) -> None:
+    for line in export_lines(info.uri, info.user, paths.password_file):
         typer.echo(line)
 
 
@@ -76,9 +79,12 @@ def start(
         )
     except Neo4jServerError as e:
         raise _fail(e) from e
+    paths = ServerPaths.for_cache(cache_dir)
     _say(f"Neo4j {info.neo4j_version} running: {info.uri} (user {info.user}, pid {info.pid})")
+    _say(f"password in {paths.password_file} (mode 0600); clients find the server through")
+    _say(f'{paths.connection_file}; `eval "$(skillkg kb neo4j env)"` sets SKILLKG_NEO4J_*')
     _say(f"store {info.data_dir}; log {info.log_file}; stop with `skillkg kb neo4j stop`")
-    _exports(info)
+    _exports(info, paths)
 
 
 @neo4j_app.command()
@@ -118,11 +124,12 @@ def status(cache_dir: CacheDir = None) -> None:
 @neo4j_app.command()
 def env(cache_dir: CacheDir = None) -> None:
     """Print the export lines for the running server (for eval)."""
+    paths = ServerPaths.for_cache(cache_dir)
     try:
-        info = live_server(ServerPaths.for_cache(cache_dir).state_file)
+        info = live_server(paths.state_file)
     except Neo4jServerError as e:
         raise _fail(e) from e
     if info is None:
         _say("no Neo4j server running; start one with `skillkg kb neo4j start`")
         raise typer.Exit(3)
-    _exports(info)
+    _exports(info, paths)

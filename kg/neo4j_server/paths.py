@@ -5,6 +5,8 @@ argument, else ``$SKILLKG_CACHE``, else ``~/.cache/skillkg-gym``::
 
     neo4j/
       server.json      state of the running server (pid, uri, user, password; mode 0600)
+      connection.json  where clients connect (uri, user, password_file), read by the Neo4j
+                       store's settings (kg.store.neo4j_settings); present while it runs
       server.log       stdout and stderr of the launcher
       password         the generated password, kept with the data it protects (mode 0600)
       home/            the Neo4j home: data/ (the store) and logs/ (debug.log, ...)
@@ -19,11 +21,14 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-#: Environment variables read by this package.
-ENV_CACHE = "SKILLKG_CACHE"
-ENV_URI = "SKILLKG_NEO4J_URI"
-ENV_USER = "SKILLKG_NEO4J_USER"
-ENV_PASSWORD = "SKILLKG_NEO4J_PASSWORD"
+from kg.cache import CACHE_ENV, cache_root
+from kg.store.neo4j_settings import CONNECTION_FILE_NAME
+from kg.store.neo4j_settings import ENV_PASSWORD as ENV_PASSWORD
+from kg.store.neo4j_settings import ENV_URI as ENV_URI
+from kg.store.neo4j_settings import ENV_USER as ENV_USER
+
+#: Environment variables read by this package (the store's settings define the connection ones).
+ENV_CACHE = CACHE_ENV
 ENV_MAVEN_REPO = "SKILLKG_MAVEN_REPO"
 ENV_HEAP = "SKILLKG_NEO4J_HEAP"
 #: Environment variable through which the launcher receives the password (not argv: ``ps``).
@@ -43,8 +48,7 @@ LAUNCHER_SOURCE = Path(__file__).resolve().parent / "launcher"
 
 def default_cache_root() -> Path:
     """Returns ``$SKILLKG_CACHE``, else ``~/.cache/skillkg-gym``."""
-    env = os.environ.get(ENV_CACHE)
-    return Path(env).expanduser() if env else Path.home() / ".cache" / "skillkg-gym"
+    return cache_root()
 
 
 @dataclass(frozen=True)
@@ -67,6 +71,11 @@ class ServerPaths:
     def state_file(self) -> Path:
         """JSON state of the running server."""
         return self.root / "server.json"
+
+    @property
+    def connection_file(self) -> Path:
+        """Where clients find the running server (see :mod:`kg.store.neo4j_settings`)."""
+        return self.root / CONNECTION_FILE_NAME
 
     @property
     def log_file(self) -> Path:

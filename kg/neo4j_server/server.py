@@ -48,10 +48,12 @@ from kg.neo4j_server.state import (
     is_launcher,
     pid_alive,
     read_state,
+    remove_connection_file,
     remove_state,
     write_private,
     write_state,
 )
+from kg.store.neo4j_settings import write_connection_file
 
 Log = Callable[[str], None]
 
@@ -211,6 +213,7 @@ def _check_not_running(paths: ServerPaths, log: Log) -> None:
         )
     log(f"removing a stale state file: pid {info.pid} ({info.uri}) is no longer running")
     remove_state(paths.state_file)
+    remove_connection_file(paths)
 
 
 def _wait_ready(info: ServerInfo, timeout_s: float) -> str:
@@ -342,9 +345,11 @@ def start(
             if pid_alive(pid):
                 _terminate(pid, timeout_s=10.0)
             remove_state(paths.state_file)
+            remove_connection_file(paths)
             raise
         info = replace(info, neo4j_version=version, ready=True)
         write_state(paths.state_file, info)
+        write_connection_file(paths.connection_file, uri, user, paths.password_file)
         log(f"Neo4j {version} ready on {uri} in {time.monotonic() - started:.1f} s (pid {pid})")
         return info
 
@@ -375,6 +380,7 @@ def stop(
             log(f"removing a stale state file: pid {info.pid} is no longer running")
             info = None
         remove_state(paths.state_file)
+        remove_connection_file(paths)
         return info
 
 
@@ -390,6 +396,7 @@ def status(cache_dir: str | os.PathLike[str] | None = None) -> ServerInfo | None
         return None
     if not is_launcher(info.pid):
         remove_state(paths.state_file)
+        remove_connection_file(paths)
         return None
     try:
         check_bolt(info.uri, info.user, info.password, timeout_s=3.0)

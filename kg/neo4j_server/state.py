@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from kg.neo4j_server.errors import Neo4jServerError
-from kg.neo4j_server.paths import LAUNCHER_MARKER
+from kg.neo4j_server.paths import LAUNCHER_MARKER, ServerPaths
 
 
 @dataclass(frozen=True)
@@ -110,6 +110,12 @@ def remove_state(path: Path) -> None:
         path.unlink()
 
 
+def remove_connection_file(paths: ServerPaths) -> None:
+    """Removes the connection file clients read (the server is gone or going)."""
+    with contextlib.suppress(FileNotFoundError):
+        paths.connection_file.unlink()
+
+
 def _proc_file(pid: int, name: str) -> bytes | None:
     try:
         return Path(f"/proc/{pid}/{name}").read_bytes()
@@ -169,4 +175,5 @@ def live_server(path: Path) -> ServerInfo | None:
     if is_launcher(info.pid):
         return info
     remove_state(path)
+    remove_connection_file(ServerPaths(path.parent))
     return None

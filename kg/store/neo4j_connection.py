@@ -8,11 +8,13 @@ connection timeout), :class:`Neo4jAuthError` when the server refuses the credent
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator, Mapping
+import random
+import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, TypeVar
 
-from neo4j import Driver, GraphDatabase, ManagedTransaction, Session
+from neo4j import READ_ACCESS, WRITE_ACCESS, Driver, GraphDatabase, Session
 from neo4j.exceptions import (
     AuthError,
     ClientError,
@@ -20,18 +22,23 @@ from neo4j.exceptions import (
     Neo4jError,
     ServiceUnavailable,
     SessionExpired,
+    TransientError,
 )
 
-from kg.errors import SchemaError, StoreError
-from kg.neo4j_server.paths import ENV_PASSWORD, ENV_URI, ENV_USER
-from kg.neo4j_server.settings import connection_settings
+from kg.errors import EntityExistsError, SchemaError, StoreError
 from kg.store import neo4j_cypher as cypher
+from kg.store.neo4j_settings import ENV_PASSWORD, ENV_URI, ENV_USER, Neo4jSettings
+
+#: Tries of a write that Neo4j aborts with a transient error (a deadlock between writers).
+WRITE_ATTEMPTS = 5
+T = TypeVar("T")
 
 FIX = (
-    'start the dev server with `skillkg kb neo4j start` (then `eval "$(skillkg kb neo4j env)"`) '
-    f"or point {ENV_URI} at a running server"
+    "start the test server with `skillkg kb neo4j start`, or point "
+    f"{ENV_URI} (or the address) at a running server"
 )
 ACCESS_MODE_CODE = "Neo.ClientError.Statement.AccessMode"
+CONSTRAINT_CODE = "Neo.ClientError.Schema.ConstraintValidationFailed"
 
 
 class Neo4jConnectionError(StoreError):
@@ -44,26 +51,6 @@ class Neo4jAuthError(Neo4jConnectionError):
 
 class ReadOnlyError(StoreError):
     """A query that writes ran in a read-only session, and the server refused it."""
-
-
-def resolve_connection(
-    uri: str | None = None, user: str | None = None, password: str | None = None
-) -> tuple[str, str, str | None]:
-    """Fill in missing connection settings.
-
-    Each setting missing here comes from :func:`kg.neo4j_server.settings.connection_settings`:
-    the ``SKILLKG_NEO4J_URI`` / ``_USER`` / ``_PASSWORD`` variables when ``SKILLKG_NEO4J_URI``
-    is set, else the running dev server's state file (the same source the test fixtures use).
-
-    Returns:
-        ``(uri, user, password)``.
-    """
-    fallback = connection_settings()
-    return (
-        uri or fallback.uri,
-        user or fallback.user,
-        password if password is not None else fallback.password,
-    )
 
 
 def connect(uri: str, user: str, password: str | None, timeout_s: float) -> Driver:
@@ -112,7 +99,7 @@ def auth_message(uri: str, user: str, error: Exception) -> str:
     reason = getattr(error, "message", None) or str(error)
     return (
         f"the Neo4j server at {uri} refused user {user!r}: {reason}; check {ENV_USER} / "
-        f"{ENV_PASSWORD} (`skillkg kb neo4j env` prints the dev server's)"
+        f"{ENV_PASSWORD} (or --user / --password)"
     )
 
 
@@ -126,6 +113,8 @@ def driver_errors(uri: str, user: str) -> Iterator[None]:
     except (ServiceUnavailable, SessionExpired) as e:
         raise Neo4jConnectionError(f"lost the Neo4j server at {uri}: {e}; {FIX}") from e
     except ClientError as e:
+        if e.code == CONSTRAINT_CODE and "already exists" in (e.message or ""):
+            raise EntityExistsError(_taken_name(e.message)) from e
         if e.code == ACCESS_MODE_CODE:
             raise ReadOnlyError(
                 f"the query writes, but ran read-only and the server refused it: {e.message}"
@@ -142,12 +131,25 @@ def driver_errors(uri: str, user: str) -> Iterator[None]:
         raise StoreError(f"cannot send a value to Neo4j at {uri}: {e}") from e
 
 
+def _taken_name(message: str | None) -> str:
+    """The name in a uniqueness-constraint message (``... property `name` = 'x.o'``)."""
+    text = message or ""
+    marker = "`name` = '"
+    start = text.find(marker)
+    if start < 0:
+        return "?"
+    start += len(marker)
+    return text[start : text.find("'", start)] or "?"
+
+
 def ensure_schema(session: Session) -> None:
-    """Create the ``(ns, name)`` uniqueness constraint and the name index if missing."""
+    """Create the uniqueness constraints and the name index if missing."""
     present = {record["name"] for record in session.run(cypher.SHOW_SCHEMA)}
-    if {cypher.CONSTRAINT_NAME, cypher.NAME_INDEX_NAME} <= present:
+    names = {cypher.CONSTRAINT_NAME, cypher.NAME_INDEX_NAME, cypher.LOCK_CONSTRAINT_NAME}
+    if names <= present:
         return
-    for query in (cypher.CREATE_CONSTRAINT, cypher.CREATE_NAME_INDEX):
+    queries = (cypher.CREATE_CONSTRAINT, cypher.CREATE_NAME_INDEX, cypher.CREATE_LOCK_CONSTRAINT)
+    for query in queries:
         try:
             session.run(query).consume()
         except ClientError as e:  # created meanwhile by another client: fine
@@ -156,16 +158,84 @@ def ensure_schema(session: Session) -> None:
     session.run(cypher.AWAIT_INDEXES).consume()
 
 
-def run_query(
-    session: Session, query: str, parameters: Mapping[str, object] | None, write: bool
-) -> tuple[list[str], list[dict[str, Any]]]:
-    """Run one query in a managed read (or write) transaction; return its keys and records.
+class Neo4jClient:
+    """A connection to one namespace of a Neo4j database: sessions, transactions, errors.
 
-    Records hold the driver's values (``Node``, ``Relationship``, ``Path`` included).
+    The base of :class:`~kg.store.neo4j.Neo4jStore`, which adds the knowledge-base methods.
+
+    Args:
+        settings: Where and as whom to connect.
+        namespace: The store's namespace.
+        batch_size: Rows per ``UNWIND`` batch of a write.
+        create_schema: Create the constraints and the index if missing.
     """
 
-    def work(tx: ManagedTransaction) -> tuple[list[str], list[dict[str, Any]]]:
-        result = tx.run(query, dict(parameters or {}))
-        return list(result.keys()), [dict(record.items()) for record in result]
+    def __init__(
+        self, settings: Neo4jSettings, namespace: str, batch_size: int, create_schema: bool
+    ) -> None:
+        self.settings = settings
+        self.uri, self.user = settings.uri, settings.user
+        self.namespace = namespace
+        self.batch_size = batch_size
+        self.database = settings.database or ""
+        self._driver: Driver | None = connect(
+            self.uri, self.user, settings.password, settings.connect_timeout_s
+        )
+        try:
+            with self._errors(), self._driver.session(database=settings.database) as session:
+                self.database = session.run("RETURN 1").consume().database or self.database
+            if create_schema:
+                with self._errors(), self._session(WRITE_ACCESS) as session:
+                    ensure_schema(session)
+        except BaseException:
+            self.close()
+            raise
 
-    return session.execute_write(work) if write else session.execute_read(work)
+    def close(self) -> None:
+        """Close the driver (and its connections); the store cannot be used afterwards."""
+        if self._driver is not None:
+            self._driver.close()
+            self._driver = None
+
+    def _write(self, work: Callable[[Any], T]) -> T:
+        """Run ``work(tx)`` in one write transaction, committed if it returns.
+
+        Retried (with a short random back-off) when Neo4j aborts the transaction with a
+        transient error, e.g. a deadlock it detected between concurrent writers: the
+        transaction was rolled back, so running it again is safe.
+        """
+        for attempt in range(1, WRITE_ATTEMPTS + 1):
+            try:
+                with self._transaction() as tx:
+                    answer = work(tx)
+                    tx.commit()
+                return answer
+            except StoreError as error:
+                if attempt == WRITE_ATTEMPTS or not isinstance(error.__cause__, TransientError):
+                    raise
+            time.sleep(random.uniform(0.05, 0.2) * attempt)
+        raise AssertionError("unreachable")
+
+    def _read(self, query: str, **params: object) -> list[Any]:
+        with self._errors(), self._session(READ_ACCESS) as session:
+            return list(session.run(query, params, ns=self.namespace))
+
+    @contextmanager
+    def _session(self, mode: str, **config: Any) -> Iterator[Any]:
+        if self._driver is None:
+            raise StoreError(f"{self!r} is closed")
+        database = self.database or None
+        with self._driver.session(database=database, default_access_mode=mode, **config) as s:
+            yield s
+
+    @contextmanager
+    def _transaction(self) -> Iterator[Any]:
+        with (
+            self._errors(),
+            self._session(WRITE_ACCESS) as session,
+            session.begin_transaction() as tx,
+        ):
+            yield tx
+
+    def _errors(self) -> Any:
+        return driver_errors(self.uri, self.user)

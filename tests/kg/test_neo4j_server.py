@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shlex
 import shutil
 import socket
 import stat
@@ -32,7 +31,9 @@ from kg.neo4j_server import (
 from kg.neo4j_server.build import is_up_to_date, source_hash
 from kg.neo4j_server.cli import neo4j_app
 from kg.neo4j_server.paths import LAUNCHER_MARKER, LAUNCHER_SOURCE, ServerPaths
-from kg.neo4j_server.state import pid_alive, read_state, write_state
+from kg.neo4j_server.settings import export_lines
+from kg.neo4j_server.state import pid_alive, read_state, write_private, write_state
+from kg.store.neo4j_settings import Neo4jSettingsError, load_settings, write_connection_file
 
 # --------------------------------------------------------------------------- helpers
 
@@ -188,12 +189,14 @@ def test_password_precedence_and_persistence(cache: Path, monkeypatch: pytest.Mo
 
 
 def test_connection_settings_sources(cache: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("SKILLKG_CACHE", str(cache))
     default = connection_settings(cache)
     assert (default.uri, default.user, default.source) == (
         "bolt://127.0.0.1:7687",
         "neo4j",
         "default",
     )
+    assert default.password is None
 
     write_state(ServerPaths.for_cache(cache).state_file, _info(1, cache, port=7999))
     from_state = connection_settings(cache)
@@ -201,21 +204,45 @@ def test_connection_settings_sources(cache: Path, monkeypatch: pytest.MonkeyPatc
     assert from_state.uri == "bolt://127.0.0.1:7999"
     assert from_state.password == "pa'ss\"word-1"
 
+    paths = ServerPaths.for_cache(cache)
+    write_private(paths.password_file, "from-the-file\n")
+    write_connection_file(
+        paths.connection_file, "bolt://127.0.0.1:7998", "tester", paths.password_file
+    )
+    from_file = connection_settings(cache)
+    assert (from_file.uri, from_file.user, from_file.password) == (
+        "bolt://127.0.0.1:7998",
+        "tester",
+        "from-the-file",
+    )
+    assert str(paths.connection_file) in from_file.source
+
     monkeypatch.setenv("SKILLKG_NEO4J_URI", "bolt://example.invalid:1")
     monkeypatch.setenv("SKILLKG_NEO4J_PASSWORD", "env-password")
     from_env = connection_settings(cache)
-    assert (from_env.source, from_env.user, from_env.password) == ("env", "neo4j", "env-password")
+    assert (from_env.source, from_env.user, from_env.password) == (
+        "SKILLKG_NEO4J_URI",
+        "neo4j",
+        "env-password",
+    )
+    monkeypatch.delenv("SKILLKG_NEO4J_PASSWORD")
+    with pytest.raises(
+        Neo4jSettingsError, match="no password for the Neo4j server at bolt://example"
+    ):
+        load_settings(cache_dir=cache)  # the file's password is never sent to another server
 
 
-def test_export_lines_survive_the_shell() -> None:
+def test_export_lines_read_the_password_from_its_file(tmp_path: Path) -> None:
     password = 'it\'s "odd" $HOME `x` \\ é'
-    settings = ConnectionSettings("bolt://127.0.0.1:7687", "neo4j", password, "state")
-    lines = settings.export_lines()
+    secret = tmp_path / "pass word"
+    secret.write_text(password + "\n")
+    lines = export_lines("bolt://127.0.0.1:7687", "neo4j", secret)
     assert [line.split("=", 1)[0] for line in lines] == [
         "export SKILLKG_NEO4J_URI",
         "export SKILLKG_NEO4J_USER",
         "export SKILLKG_NEO4J_PASSWORD",
     ]
+    assert password not in "\n".join(lines) and "odd" not in "\n".join(lines)
     out = subprocess.run(
         ["sh", "-c", "\n".join(lines) + '\nprintf %s "$SKILLKG_NEO4J_PASSWORD"'],
         capture_output=True,
@@ -223,7 +250,6 @@ def test_export_lines_survive_the_shell() -> None:
         check=True,
     )
     assert out.stdout == password
-    assert shlex.split(lines[2])[1] == f"SKILLKG_NEO4J_PASSWORD={password}"
 
 
 # --------------------------------------------------------------------------- build cache, CLI
@@ -253,6 +279,33 @@ def test_cli_status_and_start_exit_codes(
     assert result.exit_code == 1
     assert "already running" in result.stderr
     assert result.stdout == "", "nothing for eval on failure"
+
+
+def test_start_and_env_never_print_the_password(
+    cache: Path, fake_launcher: subprocess.Popen[bytes], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    info = _info(fake_launcher.pid, cache)
+    paths = ServerPaths.for_cache(cache)
+    write_state(paths.state_file, info)
+    write_private(paths.password_file, info.password + "\n")
+    monkeypatch.setattr(server, "start", lambda **kwargs: info)
+    runner = CliRunner()
+    for command in ("start", "env"):
+        result = runner.invoke(neo4j_app, [command, "--cache-dir", str(cache)])
+        assert result.exit_code == 0, result.output
+        assert "pa'ss" not in result.stdout and "pa'ss" not in result.stderr
+        assert str(paths.password_file) in result.stdout
+        shell = subprocess.run(
+            ["sh", "-c", result.stdout + 'printf %s "$SKILLKG_NEO4J_PASSWORD"'],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        assert shell.stdout == info.password
+    assert (
+        f"password in {paths.password_file}"
+        in runner.invoke(neo4j_app, ["start", "--cache-dir", str(cache)]).stderr
+    )
 
 
 # --------------------------------------------------------------------------- live server

@@ -57,6 +57,7 @@ public final class Launcher {
     private static void run(Options options) throws IOException, InterruptedException {
         Path home = options.home();
         Files.createDirectories(home);
+        Files.createDirectories(home.resolve("import"));
         boolean fresh = InitialPassword.isFreshStore(home);
         if (fresh) {
             InitialPassword.write(home, options.password());
@@ -87,6 +88,13 @@ public final class Launcher {
                                 ByteUnit.mebiBytes(16))
                         .setConfig(GraphDatabaseSettings.keep_logical_logs, "2 files")
                         .setConfig(GraphDatabaseSettings.udc_enabled, false)
+                        // LOAD CSV may not read the server's files (file:/// URLs), in any
+                        // session: Neo4j runs LOAD CSV even in a read-only one. Should file
+                        // URLs ever be allowed, they resolve inside an empty import folder.
+                        .setConfig(GraphDatabaseSettings.allow_file_urls, false)
+                        .setConfig(
+                                GraphDatabaseSettings.load_csv_file_url_root,
+                                home.resolve("import"))
                         .setConfig(
                                 GraphDatabaseSettings.transaction_timeout, Duration.ofMinutes(10))
                         // The Bolt server waits 5 s + 5 s for idle Netty loops by default on
