@@ -1,6 +1,10 @@
 """The ``skillkg kb`` commands: statistics and a look at one entity.
 
-The top-level ``skillkg`` command (in ``benchmarks``) mounts :data:`kb_app`.
+Each reads SkillKG (``--data``), our make-drink knowledge (``--make-drink``), or a store at an
+address (``--kb sqlite:///kb.sqlite``, ``--kb bolt://127.0.0.1:7687?namespace=NS``: anything
+``kg.store.open`` takes, e.g. a file the environments logged instances into). Errors print one
+line on stderr and exit with code 2. The top-level ``skillkg`` command (in ``benchmarks``)
+mounts :data:`kb_app`.
 """
 
 from __future__ import annotations
@@ -37,6 +41,12 @@ CatalogueOption = Annotated[
     typer.Option("--catalogue", help="A make-drink catalogue TOML (default: the packaged one)."),
 ]
 FormatOption = Annotated[str, typer.Option("--format", help="Output format: table|json.")]
+KbOption = Annotated[
+    str | None,
+    typer.Option(
+        "--kb", help="Read the store at this address instead (sqlite:///..., bolt://...)."
+    ),
+]
 FuseOption = Annotated[
     bool,
     typer.Option(
@@ -65,11 +75,18 @@ def stats(
     catalogue: CatalogueOption = None,
     fuse: FuseOption = False,
     fmt: FormatOption = "table",
+    kb_address: KbOption = None,
 ) -> None:
     """Print counts per layer, knowledge type and relation."""
     _check_format(fmt)
     try:
-        if make_drink:
+        if kb_address is not None:
+            from kg.store import open as open_store
+            from kg.summary import kb_counts
+
+            with open_store(kb_address) as kb:
+                summary = {"store": kb_address, **kb_counts(kb)}
+        elif make_drink:
             summary = make_drink_summary(catalogue, fuse_with=data if fuse else None, fuse=fuse)
         else:
             summary = skillkg_summary(data, variant)
@@ -101,13 +118,17 @@ def show(
     catalogue: CatalogueOption = None,
     fuse: FuseOption = False,
     limit: Annotated[int, typer.Option("--limit", min=1, help="Most triples to list.")] = 50,
+    instances: Annotated[
+        bool, typer.Option("--instances/--no-instances", help="Walk the instance layer too.")
+    ] = True,
+    kb_address: KbOption = None,
 ) -> None:
     """Show an entity, its properties and its k-hop neighbourhood."""
     try:
-        kb = _open(data, variant, make_drink, catalogue, fuse)
-        found = kb.get_entity(entity)
-        subgraph = kb.k_hop(entity, depth)
-    except (KGError, KeyError) as error:
+        with _open(data, variant, make_drink, catalogue, fuse, kb_address) as kb:
+            found = kb.get_entity(entity)
+            subgraph = kb.k_hop(entity, depth, instances=instances)
+    except KGError as error:
         raise _fail(error) from error
     typer.echo(f"{found.name}  [{found.layer.value} / {found.ktype.value}]")
     if found.description:
@@ -124,8 +145,17 @@ def show(
 
 
 def _open(
-    data: Path | None, variant: str, make_drink: bool, catalogue: Path | None, fuse: bool
+    data: Path | None,
+    variant: str,
+    make_drink: bool,
+    catalogue: Path | None,
+    fuse: bool,
+    address: str | None = None,
 ) -> KnowledgeBase:
+    if address is not None:
+        from kg.store import open as open_store
+
+        return open_store(address)
     if make_drink:
         from kg.summary import make_drink_kb
 

@@ -1,46 +1,62 @@
-"""The ``skillkg kb import`` and ``skillkg kb query`` commands (a knowledge base in Neo4j).
+"""The ``skillkg kb import`` and ``skillkg kb query`` commands.
 
 ``import`` loads SkillKG (``--data``) or our make-drink knowledge (``--make-drink``) into a
-namespace of a Neo4j database in one transaction (batches staged inside it, with a progress
-bar; committed at the end, so an interrupted import leaves nothing), then checks the counts
-in Neo4j against the source. ``query`` runs Cypher, read-only unless ``--write``.
+store in one transaction, then checks the store's counts against the source. The store is a
+namespace of a Neo4j database (``--namespace``, ``--uri``...; batches staged inside one
+transaction with a progress bar, committed at the end, so an interrupted import leaves
+nothing), or any address ``kg.store.open`` takes (``--kb sqlite:///kb.sqlite``). Two identical
+imports at once both succeed: the second waits for the first and finds the work done.
+``query`` runs Cypher (:mod:`kg.kb_query_cli`).
 
 Connection settings: the options, else ``SKILLKG_NEO4J_URI`` / ``_USER`` / ``_PASSWORD``, else
-the running dev server (``skillkg kb neo4j start``). Exit codes: 0 success; 1 the counts after
-an import disagree with the source; 2 any other error (message on stderr).
+the test server's connection file (``skillkg kb neo4j start``). Exit codes: 0 success; 1 the
+counts after an import disagree with the source; 2 any other error (message on stderr).
 
 The top-level command mounts them with :func:`register` (``register(kb_app)``).
 """
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
 from tqdm import tqdm
 
+from kg.datasets.skillkg import VARIANTS
 from kg.errors import KGError
+from kg.kb_query_cli import parse_param, query_command
 from kg.store import KnowledgeBase
+
+__all__ = ["import_command", "parse_param", "query_command", "register"]
 
 UriOption = Annotated[
     str | None,
-    typer.Option("--uri", help="Bolt URI (default $SKILLKG_NEO4J_URI, else dev server)."),
+    typer.Option("--uri", help="Bolt URI (default $SKILLKG_NEO4J_URI, else the test server)."),
 ]
 UserOption = Annotated[
     str | None, typer.Option("--user", help="User (default $SKILLKG_NEO4J_USER, else neo4j).")
 ]
 PasswordOption = Annotated[
     str | None,
-    typer.Option("--password", help="Password (default $SKILLKG_NEO4J_PASSWORD, else dev server)."),
+    typer.Option(
+        "--password", help="Password (default $SKILLKG_NEO4J_PASSWORD, else the test server)."
+    ),
 ]
 DatabaseOption = Annotated[
     str | None, typer.Option("--database", help="Database (default: the server's home one).")
 ]
 NamespaceOption = Annotated[
     str, typer.Option("--namespace", help="Store namespace inside the database.")
+]
+KbOption = Annotated[
+    str | None,
+    typer.Option(
+        "--kb",
+        help="Import into this store address instead (sqlite:///kb.sqlite, "
+        "bolt://HOST:PORT?namespace=NS, ...).",
+    ),
 ]
 
 
@@ -58,9 +74,10 @@ def _fail(error: Exception) -> typer.Exit:
 def _source(
     data: Path | None, variant: str, make_drink: bool, catalogue: Path | None, fuse: bool
 ) -> tuple[str, KnowledgeBase]:
-    if variant not in ("meta", "split"):
+    if variant not in VARIANTS:
         raise typer.BadParameter(
-            f"unknown variant {variant!r}; use meta or split", param_hint="--variant"
+            f"unknown variant {variant!r}; use one of {', '.join(VARIANTS)}",
+            param_hint="--variant",
         )
     if make_drink:
         from kg.summary import make_drink_kb
@@ -81,7 +98,7 @@ def import_command(
         typer.Option("--data", help="SkillKG layout directory or dataset root ($SKILLKG_DATA)."),
     ] = None,
     variant: Annotated[
-        str, typer.Option("--variant", help="Layout to read from a dataset root: meta|split.")
+        str, typer.Option("--variant", help=f"Layout to read: {'|'.join(VARIANTS)}.")
     ] = "meta",
     make_drink: Annotated[
         bool, typer.Option("--make-drink", help="Import our make-drink knowledge instead.")
@@ -94,137 +111,90 @@ def import_command(
     ] = False,
     namespace: NamespaceOption = "default",
     replace: Annotated[
-        bool, typer.Option("--replace", help="Empty the namespace first (same transaction).")
+        bool, typer.Option("--replace", help="Empty the store first (same transaction).")
     ] = False,
     batch_size: Annotated[int, typer.Option("--batch-size", min=1, help="Rows per batch.")] = 2000,
+    kb_address: KbOption = None,
     uri: UriOption = None,
     user: UserOption = None,
     password: PasswordOption = None,
     database: DatabaseOption = None,
 ) -> None:
-    """Import a knowledge base into Neo4j (all-or-nothing), then check the counts."""
-    from kg.store.neo4j import Neo4jStore
-
+    """Import a knowledge base into a store (all-or-nothing), then check the counts."""
     try:
         label, source = _source(data, variant, make_drink, catalogue, fuse)
-        entities, triples = source.entities(), source.triples()
-        with Neo4jStore(uri, user, password, database, namespace, batch_size=batch_size) as kb:
-            typer.echo(f"importing {label} into {kb.uri} (namespace {namespace!r})", err=True)
+        with _target(kb_address, namespace, batch_size, uri, user, password, database) as kb:
+            typer.echo(f"importing {label} into {_where(kb)}", err=True)
             begin = time.perf_counter()
-            with tqdm(
-                total=len(entities) + len(triples), unit="row", desc="staging", leave=False
-            ) as bar:
-                summary = kb.import_batches(entities, triples, replace=replace, progress=bar.update)
+            done, created = _write(kb, source, replace)
             seconds = time.perf_counter() - begin
             found = kb.stats()
     except KGError as error:
         raise _fail(error) from error
     expected = source.stats()
-    typer.echo(
-        f"committed {summary.batches} batches in {seconds:.2f} s: created "
-        f"{summary.entities_created} entities and {summary.triples_created} triples"
-    )
+    typer.echo(f"{done} in {seconds:.2f} s: created {created[0]} entities and {created[1]} triples")
     rows = [("entities", expected.entities, found.entities)]
     rows.append(("triples", expected.triples, found.triples))
     relations = sorted(set(expected.by_relation) | set(found.by_relation))
     rows += [
         (f"  {r}", expected.by_relation.get(r, 0), found.by_relation.get(r, 0)) for r in relations
     ]
-    typer.echo(f"{'count':<22} {'source':>8} {'neo4j':>8}")
+    typer.echo(f"{'count':<22} {'source':>8} {'store':>8}")
     for name, want, got in rows:
         mark = "" if want == got else "  MISMATCH"
         typer.echo(f"{name:<22} {want:>8} {got:>8}{mark}")
     if any(want != got for _, want, got in rows):
         typer.secho(
-            f"error: the namespace {namespace!r} does not hold exactly the source (it may hold "
-            "earlier data: import with --replace)",
+            "error: the store does not hold exactly the source (it may hold earlier data: "
+            "import with --replace, or into a new namespace or file)",
             err=True,
             fg=typer.colors.RED,
         )
         raise typer.Exit(code=1)
 
 
-def parse_param(text: str) -> tuple[str, Any]:
-    """Parse ``key=value``: the value is JSON if it parses (``3``, ``true``), else text."""
-    key, sep, value = text.partition("=")
-    if not sep or not key:
-        raise typer.BadParameter(f"expected key=value, got {text!r}", param_hint="--param")
-    try:
-        return key, json.loads(value)
-    except json.JSONDecodeError:
-        return key, value
+def _write(kb: KnowledgeBase, source: KnowledgeBase, replace: bool) -> tuple[str, tuple[int, int]]:
+    """Write the source's knowledge; return what was done and the entities/triples created."""
+    from kg.store.neo4j import Neo4jStore
+
+    entities, triples = source.entities(), source.triples()
+    if isinstance(kb, Neo4jStore):
+        total = len(entities) + len(triples)
+        with tqdm(total=total, unit="row", desc="staging", leave=False) as bar:
+            summary = kb.import_batches(entities, triples, replace=replace, progress=bar.update)
+        done = f"committed {summary.batches} batches"
+        return done, (summary.entities_created, summary.triples_created)
+    if replace:
+        raise KGError(f"--replace needs a Neo4j store; import into a new file instead of {kb!r}")
+    before = kb.stats()
+    kb.add(entities, triples)
+    after = kb.stats()
+    return "committed", (after.entities - before.entities, after.triples - before.triples)
 
 
-def query_command(
-    cypher: Annotated[str, typer.Option("--cypher", help="The Cypher query.")],
-    param: Annotated[
-        list[str] | None,
-        typer.Option("--param", help="Query parameter key=value (JSON value, else text)."),
-    ] = None,
-    fmt: Annotated[str, typer.Option("--format", help="Output format: table|json.")] = "table",
-    write: Annotated[
-        bool, typer.Option("--write", help="Allow writes (default: read-only session).")
-    ] = False,
-    uri: UriOption = None,
-    user: UserOption = None,
-    password: PasswordOption = None,
-    database: DatabaseOption = None,
-) -> None:
-    """Run a Cypher query (read-only unless --write) and print the records."""
-    from kg.store.neo4j import Neo4jStore, ReadOnlyError
-
-    if fmt not in ("table", "json"):
-        raise typer.BadParameter(
-            f"unknown format {fmt!r}; use table or json", param_hint="--format"
-        )
-    parameters = dict(parse_param(p) for p in param or [])
-    try:
-        with Neo4jStore(uri, user, password, database, create_schema=False) as kb:
-            keys, records = kb.run_cypher(cypher, parameters, write=write)
-    except ReadOnlyError as error:
-        raise _fail(KGError(f"{error}; pass --write to allow writes")) from error
-    except KGError as error:
-        raise _fail(error) from error
-    rows = [{key: plain(record[key]) for key in keys} for record in records]
-    if fmt == "json":
-        typer.echo(json.dumps(rows, indent=2, ensure_ascii=False, default=str))
-        return
-    _print_table(keys, rows)
+def _where(kb: KnowledgeBase) -> str:
+    namespace = getattr(kb, "namespace", None)
+    uri = getattr(kb, "uri", None)
+    return f"{uri} (namespace {namespace!r})" if uri and namespace else repr(kb)
 
 
-def plain(value: Any) -> Any:
-    """A JSON-friendly form of a driver value (nodes, relationships, paths become dicts)."""
-    from neo4j.graph import Node, Path, Relationship
+def _target(
+    address: str | None,
+    namespace: str,
+    batch_size: int,
+    uri: str | None,
+    user: str | None,
+    password: str | None,
+    database: str | None,
+) -> KnowledgeBase:
+    """The store an import writes into: ``--kb`` (any address), else Neo4j from the options."""
+    from kg.store import open as open_store
+    from kg.store.neo4j import Neo4jStore
 
-    if isinstance(value, Node):
-        return {"labels": sorted(value.labels), "properties": plain(dict(value))}
-    if isinstance(value, Relationship):
-        ends = [None if n is None else dict(n).get("name", n.element_id) for n in value.nodes]
-        return {
-            "type": value.type,
-            "start": ends[0],
-            "end": ends[1],
-            "properties": plain(dict(value)),
-        }
-    if isinstance(value, Path):
-        return {"nodes": [plain(n) for n in value.nodes], "relationships": plain(list(value))}
-    if isinstance(value, dict):
-        return {key: plain(item) for key, item in value.items()}
-    if isinstance(value, list | tuple):
-        return [plain(item) for item in value]
-    if value is None or isinstance(value, str | int | float | bool):
-        return value
-    return str(value)
-
-
-def _print_table(keys: list[str], rows: list[dict[str, Any]]) -> None:
-    def cell(value: Any) -> str:
-        return value if isinstance(value, str) else json.dumps(value, ensure_ascii=False)
-
-    cells = [[cell(row[key]) for key in keys] for row in rows]
-    widths = [max([len(key)] + [len(r[i]) for r in cells]) for i, key in enumerate(keys)]
-    typer.echo(" | ".join(key.ljust(w) for key, w in zip(keys, widths, strict=True)))
-    typer.echo("-+-".join("-" * w for w in widths))
-    for r in cells:
-        typer.echo(" | ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)))
-    typer.echo(f"({len(rows)} row{'s' if len(rows) != 1 else ''})")
+    if address is None:
+        return Neo4jStore(uri, user, password, database, namespace, batch_size=batch_size)
+    if uri is not None:
+        raise KGError("give the Neo4j server either in --kb or with --uri, not both")
+    return open_store(
+        address, default_namespace=namespace, user=user, password=password, database=database
+    )

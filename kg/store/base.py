@@ -12,9 +12,8 @@ deterministic order, so two backends holding the same knowledge give identical a
 
 from __future__ import annotations
 
-import itertools
 from abc import ABC, abstractmethod
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 
 from kg.errors import StoreError
 from kg.schema import (
@@ -24,6 +23,7 @@ from kg.schema import (
     check_relation,
     parse_name,
 )
+from kg.store import instances as _instances
 from kg.store.records import (
     DIRECTIONS,
     OUTCOME_PREFIX,
@@ -45,6 +45,7 @@ from kg.store.records import (
     signatures,
     utc_now,
 )
+from kg.store.validate import validate_batch
 
 __all__ = [
     "DIRECTIONS",
@@ -82,7 +83,13 @@ class KnowledgeBase(ABC):
 
     # ----------------------------------------------------------------- writes
     @abstractmethod
-    def add(self, entities: Iterable[Entity] = (), triples: Iterable[Triple] = ()) -> None:
+    def add(
+        self,
+        entities: Iterable[Entity] = (),
+        triples: Iterable[Triple] = (),
+        *,
+        new: Collection[str] = (),
+    ) -> None:
         """Add entities and triples in one all-or-nothing write.
 
         An entity already present must have the same layer and knowledge type; its
@@ -93,10 +100,37 @@ class KnowledgeBase(ABC):
         Args:
             entities: Entities to add or update.
             triples: Triples to add.
+            new: Names of batch entities that must not exist before the write (what logging
+                an instance creates); a concurrent writer that created one first makes this
+                write fail, it never merges into the other's entity.
 
         Raises:
+            EntityExistsError: If an entity of ``new`` exists; nothing is written then.
             StoreError: If any entity or triple is invalid; nothing is written then.
         """
+
+    def fill_if_empty(self, entities: Iterable[Entity], triples: Iterable[Triple]) -> bool:
+        """Write a whole knowledge base into an empty store, once.
+
+        The first fill of a shared store (a file, a Neo4j namespace) may be attempted by
+        several processes at once: backends shared between processes make the check and the
+        write one atomic step (a lock held until the write commits), so exactly one caller
+        writes and the others, once it has committed, find the work done.
+
+        Returns:
+            Whether this call wrote (``False``: the store held something already).
+
+        Raises:
+            StoreError: If the batch is invalid (see :meth:`add`); nothing is written then.
+        """
+        if not self.is_empty():
+            return False
+        self.add(entities, triples)
+        return True
+
+    def is_empty(self) -> bool:
+        """Whether the store holds no entity."""
+        return self.stats().entities == 0
 
     def add_entities(self, entities: Iterable[Entity]) -> None:
         """Add or update entities (see :meth:`add`)."""
@@ -178,13 +212,19 @@ class KnowledgeBase(ABC):
         return sorted(frontier)
 
     @abstractmethod
-    def k_hop(self, name: str, k: int, direction: Direction = "both") -> Subgraph:
+    def k_hop(
+        self, name: str, k: int, direction: Direction = "both", instances: bool = True
+    ) -> Subgraph:
         """Return the entities within ``k`` hops of ``name`` and the triples among them.
 
         Args:
             name: The center entity.
             k: The number of hops (0 gives the entity alone).
             direction: Which edges to follow (``both`` ignores their direction).
+            instances: Walk the instance layer too. ``False`` leaves out every entity of
+                knowledge type instance (except the center itself), so that the answer does
+                not grow with the logged executions and costs the same however many there
+                are.
         """
 
     @abstractmethod
@@ -289,14 +329,15 @@ class KnowledgeBase(ABC):
         outcome: Mapping[str, PropertyValue],
         timestamp: str | None = None,
     ) -> InstanceRecord:
-        """Log one execution of a template in the instance layer.
+        """Log one execution of a template in the instance layer (:mod:`kg.store.instances`).
 
         Creates an instance entity (knowledge type ``instance``, same layer as the template)
         linked to the template by ``instanceof`` and holding the parameters and outcome as
         properties (``param.*``, ``outcome.*``), and one instance action per template action,
         each linked to its template action by ``executes`` and carrying the template action's
         subject, object, complements and order. Everything is written in one all-or-nothing
-        write.
+        write whose entities must all be new, so concurrent writers never merge two
+        executions into one; the cost does not depend on how many are logged already.
 
         Args:
             template: The executed template.
@@ -311,41 +352,7 @@ class KnowledgeBase(ABC):
             UnknownEntityError: If the template is unknown.
             StoreError: If it is not a template or a value cannot be stored.
         """
-        entity = self.get_entity(template)
-        if entity.ktype is not KnowledgeType.TEMPLATE:
-            raise StoreError(f"{template!r} is a {entity.ktype.value}, not a template")
-        steps = self.action_sequence(template)
-        timestamp = timestamp or utc_now()
-        ordinal = len(self.neighbours(template, "instanceof", direction="in"))
-        ident = instance_identifier(template, timestamp, ordinal)
-        parsed = parse_name(template)
-        name = f"{parsed.stem}_{ident}.{parsed.suffix}"
-        properties: dict[str, PropertyValue] = {"timestamp": timestamp}
-        properties |= {PARAM_PREFIX + k: v for k, v in parameters.items()}
-        properties |= {OUTCOME_PREFIX + k: v for k, v in outcome.items()}
-        entities = [Entity(name, entity.layer, KnowledgeType.INSTANCE, "", properties)]
-        triples = [Triple(name, "instanceof", template)]
-        action_names = []
-        for index, step in enumerate(steps):
-            stem = parse_name(step.concept).stem
-            action = f"{stem}_{instance_identifier(name, step.name, index)}.a"
-            action_names.append(action)
-            entities.append(Entity(action, Layer.ACTION, KnowledgeType.INSTANCE, "", {}))
-            triples += [Triple(name, "contain", action), Triple(action, "executes", step.name)]
-            triples.append(Triple(action, "instanceof", step.concept))
-            if step.subject:
-                triples.append(Triple(action, "subject", step.subject))
-            if step.object:
-                triples.append(Triple(action, "object", step.object))
-            triples += [Triple(action, rel, target) for rel, target in step.complements]
-        if action_names:
-            triples += [
-                Triple(name, "start", action_names[0]),
-                Triple(name, "end", action_names[-1]),
-            ]
-            triples += [Triple(a, "next", b) for a, b in itertools.pairwise(action_names)]
-        self.add(entities, triples)
-        return self._record(name)
+        return _instances.log_instance(self, template, parameters, outcome, timestamp)
 
     def instances(self, template: str) -> list[InstanceRecord]:
         """Return the logged executions of a template, oldest first (ties by name).
@@ -353,74 +360,7 @@ class KnowledgeBase(ABC):
         Raises:
             UnknownEntityError: If the template is unknown.
         """
-        self.get_entity(template)
-        names = [
-            name
-            for name in self.neighbours(template, "instanceof", direction="in")
-            if self.get_entity(name).ktype is KnowledgeType.INSTANCE
-        ]
-        records = [self._record(name) for name in names]
-        return sorted(records, key=lambda record: (record.timestamp, record.name))
+        return _instances.instance_records(self, template)
 
     def _record(self, name: str) -> InstanceRecord:
-        entity = self.get_entity(name)
-        props = entity.properties
-        templates = self.neighbours(name, "instanceof")
-        starts = self.neighbours(name, "start")
-        actions = tuple(step.name for step in self.action_sequence(name)) if starts else ()
-        return InstanceRecord(
-            name=name,
-            template=templates[0] if templates else "",
-            timestamp=str(props.get("timestamp", "")),
-            parameters={
-                k[len(PARAM_PREFIX) :]: v for k, v in props.items() if k.startswith(PARAM_PREFIX)
-            },
-            outcome={
-                k[len(OUTCOME_PREFIX) :]: v
-                for k, v in props.items()
-                if k.startswith(OUTCOME_PREFIX)
-            },
-            actions=actions,
-        )
-
-
-def validate_batch(
-    kb: KnowledgeBase, entities: Sequence[Entity], triples: Sequence[Triple]
-) -> None:
-    """Check a write batch against the schema and the store's current content.
-
-    Backends call this before they write anything, so that a bad batch leaves the store
-    unchanged.
-
-    Raises:
-        StoreError: Naming the first problem found.
-    """
-    batch: dict[str, Entity] = {}
-    for entity in entities:
-        if not isinstance(entity, Entity):
-            raise StoreError(f"expected an Entity, got {type(entity).__name__}: {entity!r}")
-        previous = batch.get(entity.name)
-        if previous is None and kb.has_entity(entity.name):
-            previous = kb.get_entity(entity.name)
-        if previous is not None and (
-            previous.layer is not entity.layer or previous.ktype is not entity.ktype
-        ):
-            raise StoreError(
-                f"entity {entity.name!r} exists as {previous.layer.value}/"
-                f"{previous.ktype.value}; cannot re-add it as "
-                f"{entity.layer.value}/{entity.ktype.value}"
-            )
-        batch[entity.name] = entity
-    for triple in triples:
-        if not isinstance(triple, Triple):
-            raise StoreError(f"expected a Triple, got {type(triple).__name__}: {triple!r}")
-        try:
-            check_relation(triple.relation)
-        except ValueError as error:
-            raise StoreError(f"triple {triple}: {error}") from None
-        for end in (triple.head, triple.tail):
-            if end not in batch and not kb.has_entity(end):
-                raise StoreError(
-                    f"triple ({triple.head}, {triple.relation}, {triple.tail}): "
-                    f"entity {end!r} does not exist; add it first or in the same write"
-                )
+        return _instances.instance_record(self, name)

@@ -1,15 +1,18 @@
 """The embedded, in-process knowledge-base backend (the default: no server needed).
 
-Adjacency is kept as ``name -> relation -> sorted list of neighbours`` in both directions, so
-that a neighbour lookup is two dictionary look-ups and a path query of depth ``d`` is ``d``
-rounds of look-ups over the frontier.
+Adjacency is kept as ``name -> relation -> list of neighbours`` in both directions, so that a
+neighbour lookup is two dictionary look-ups and a path query of depth ``d`` is ``d`` rounds of
+look-ups over the frontier. Neighbours that are instances (logged executions) are kept apart
+from the others, in lists appended to in O(1): an ontology node such as ``pour.a`` gains an
+edge from every logged action, and a walk that leaves the instance layer out
+(``k_hop(..., instances=False)``) never touches them. The other lists stay sorted.
 """
 
 from __future__ import annotations
 
 import bisect
 from collections import Counter, deque
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 
 from kg.errors import StoreError, UnknownEntityError
 from kg.schema import KnowledgeType, Layer, check_relation
@@ -43,16 +46,24 @@ class MemoryStore(KnowledgeBase):
 
     def __init__(self) -> None:
         self._entities: dict[str, Entity] = {}
-        self._out: _Adjacency = {}
+        self._out: _Adjacency = {}  # neighbours that are not instances (sorted lists)
         self._in: _Adjacency = {}
+        self._out_i: _Adjacency = {}  # neighbours that are instances (in insertion order)
+        self._in_i: _Adjacency = {}
         self._triples: set[Triple] = set()
         self._relation_counts: Counter[str] = Counter()
 
     # ----------------------------------------------------------------- writes
-    def add(self, entities: Iterable[Entity] = (), triples: Iterable[Triple] = ()) -> None:
+    def add(
+        self,
+        entities: Iterable[Entity] = (),
+        triples: Iterable[Triple] = (),
+        *,
+        new: Collection[str] = (),
+    ) -> None:
         """Add entities and triples in one all-or-nothing write (see the interface)."""
         entities, triples = list(entities), list(triples)
-        validate_batch(self, entities, triples)
+        validate_batch(self, entities, triples, new=new)
         for entity in entities:
             self._entities[entity.name] = merged(self._entities.get(entity.name), entity)
         for triple in triples:
@@ -60,8 +71,19 @@ class MemoryStore(KnowledgeBase):
                 continue
             self._triples.add(triple)
             self._relation_counts[triple.relation] += 1
-            _insert(self._out, triple.head, triple.relation, triple.tail)
-            _insert(self._in, triple.tail, triple.relation, triple.head)
+            head, relation, tail = triple.head, triple.relation, triple.tail
+            if self._is_instance(tail):
+                _append(self._out_i, head, relation, tail)
+            else:
+                _insert(self._out, head, relation, tail)
+            if self._is_instance(head):
+                _append(self._in_i, tail, relation, head)
+            else:
+                _insert(self._in, tail, relation, head)
+
+    def is_empty(self) -> bool:
+        """Whether the store holds no entity."""
+        return not self._entities
 
     # --------------------------------------------------------------- entities
     def has_entity(self, name: str) -> bool:
@@ -115,20 +137,20 @@ class MemoryStore(KnowledgeBase):
         if relation is not None:
             check_relation(relation)
         found: set[str] = set()
-        if direction in ("out", "both"):
-            found.update(_lookup(self._out, name, relation))
-        if direction in ("in", "both"):
-            found.update(_lookup(self._in, name, relation))
+        for adjacency in self._maps(direction, instances=True):
+            found.update(_lookup(adjacency, name, relation))
         return sorted(found)
 
     def out_edges(self, name: str) -> list[tuple[str, str]]:
         """Return ``(relation, tail)`` pairs of the edges leaving ``name``, sorted."""
         if name not in self._entities:
             raise UnknownEntityError(name)
-        by_relation = self._out.get(name, {})
-        return [
-            (relation, tail) for relation in sorted(by_relation) for tail in by_relation[relation]
-        ]
+        return sorted(
+            (relation, tail)
+            for adjacency in (self._out, self._out_i)
+            for relation, tails in adjacency.get(name, {}).items()
+            for tail in tails
+        )
 
     def follow(self, name: str, relations: Sequence[str]) -> list[str]:
         """Return the entities reached from ``name`` along a relation path (out-edges), sorted.
@@ -149,23 +171,27 @@ class MemoryStore(KnowledgeBase):
             following: set[str] = set()
             for node in frontier:
                 following.update(self._out.get(node, {}).get(relation, ()))
+                following.update(self._out_i.get(node, {}).get(relation, ()))
             frontier = following
             if not frontier:
                 break
         return sorted(frontier)
 
-    def k_hop(self, name: str, k: int, direction: Direction = "both") -> Subgraph:
+    def k_hop(
+        self, name: str, k: int, direction: Direction = "both", instances: bool = True
+    ) -> Subgraph:
         """Return the entities within ``k`` hops of ``name`` and the triples among them."""
         if name not in self._entities:
             raise UnknownEntityError(name)
         check_direction(direction)
         if k < 0:
             raise StoreError(f"k must be >= 0, got {k}")
-        hops = bfs_hops(name, k, lambda node: self._adjacent(node, direction))
+        hops = bfs_hops(name, k, lambda node: self._adjacent(node, direction, instances))
         triples = [
             Triple(head, relation, tail)
             for head in hops
-            for relation, tails in self._out.get(head, {}).items()
+            for adjacency in (self._out, self._out_i)
+            for relation, tails in adjacency.get(head, {}).items()
             for tail in tails
             if tail in hops
         ]
@@ -197,13 +223,23 @@ class MemoryStore(KnowledgeBase):
         return None
 
     # ---------------------------------------------------------------- helpers
-    def _adjacent(self, name: str, direction: Direction) -> Iterable[str]:
+    def _is_instance(self, name: str) -> bool:
+        return self._entities[name].ktype is KnowledgeType.INSTANCE
+
+    def _maps(self, direction: Direction, instances: bool) -> Iterator[_Adjacency]:
         if direction in ("out", "both"):
-            for tails in self._out.get(name, {}).values():
-                yield from tails
+            yield self._out
+            if instances:
+                yield self._out_i
         if direction in ("in", "both"):
-            for heads in self._in.get(name, {}).values():
-                yield from heads
+            yield self._in
+            if instances:
+                yield self._in_i
+
+    def _adjacent(self, name: str, direction: Direction, instances: bool = True) -> Iterable[str]:
+        for adjacency in self._maps(direction, instances):
+            for others in adjacency.get(name, {}).values():
+                yield from others
 
     def _sorted_adjacent(self, name: str, direction: Direction) -> list[str]:
         return sorted(set(self._adjacent(name, direction)))
@@ -212,6 +248,10 @@ class MemoryStore(KnowledgeBase):
 def _insert(adjacency: _Adjacency, node: str, relation: str, other: str) -> None:
     bucket = adjacency.setdefault(node, {}).setdefault(relation, [])
     bisect.insort(bucket, other)
+
+
+def _append(adjacency: _Adjacency, node: str, relation: str, other: str) -> None:
+    adjacency.setdefault(node, {}).setdefault(relation, []).append(other)
 
 
 def _lookup(adjacency: _Adjacency, node: str, relation: str | None) -> Iterable[str]:

@@ -7,10 +7,18 @@ and datasets can share a server (Neo4j community has a single user database). Th
 :mod:`kg.store.neo4j_cypher`, which holds every query text.
 
 Writes are all-or-nothing: :meth:`Neo4jStore.add` validates the batch, writes it in ``UNWIND``
-batches and checks the counts, all inside one transaction, committed only at the end; a
-failure anywhere rolls everything back. ``MERGE`` makes a repeated import a no-op. Queries
+batches and checks what it wrote, all inside one transaction, committed only at the end; a
+failure anywhere rolls everything back. ``MERGE`` makes a repeated import a no-op. Writers
+coexist: a write that may touch existing entities takes the namespace's lock first (so two
+identical imports, or two first fills, run one after the other and the second finds the work
+done), instance logging creates only new entities and runs without it, and the checks look at
+the write's own entities and triples, never at the namespace's totals
+(:mod:`kg.store.neo4j_write`). A deadlock Neo4j detects between writers is retried. Queries
 return the same answers as :class:`~kg.store.memory.MemoryStore` (sorted in Python; breadth-first
 searches expand level by level in the embedded store's order).
+
+Settings (URI, user, password, database, timeout) are passed in or read by
+:func:`kg.store.neo4j_settings.load_settings`; the store never looks at the test server.
 
 Example:
     >>> kb = Neo4jStore(namespace="demo")  # doctest: +SKIP
@@ -20,11 +28,8 @@ Example:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Collection, Iterable, Sequence
 from typing import Any
-
-from neo4j import READ_ACCESS, WRITE_ACCESS, Driver
 
 from kg.errors import SchemaError, StoreError, UnknownEntityError
 from kg.schema import KnowledgeType, Layer, check_relation
@@ -40,46 +45,49 @@ from kg.store.base import (
 )
 from kg.store.neo4j_connection import (
     Neo4jAuthError,
+    Neo4jClient,
     Neo4jConnectionError,
     ReadOnlyError,
-    connect,
-    driver_errors,
-    ensure_schema,
-    resolve_connection,
-    run_query,
 )
+from kg.store.neo4j_settings import Neo4jSettings, Neo4jSettingsError, load_settings
 from kg.store.neo4j_write import ImportSummary, write_batches
-from kg.store.search import unwind_path
+from kg.store.search import level_hops, level_shortest_path
 
 __all__ = [
     "ImportSummary",
     "Neo4jAuthError",
     "Neo4jConnectionError",
+    "Neo4jSettings",
+    "Neo4jSettingsError",
     "Neo4jStore",
     "ReadOnlyError",
-    "resolve_connection",
 ]
 
 DEFAULT_NAMESPACE = "default"
 DEFAULT_BATCH_SIZE = 2000
+#: The longest namespace name (it is part of every node's index key, with the entity's name).
+MAX_NAMESPACE_LENGTH = 128
 
 
-class Neo4jStore(KnowledgeBase):
+class Neo4jStore(Neo4jClient, KnowledgeBase):
     """A knowledge base in a Neo4j database (one namespace of it).
 
     Args:
-        uri: Bolt URI. Missing settings come from ``SKILLKG_NEO4J_URI`` / ``_USER`` /
-            ``_PASSWORD`` when the URI variable is set, else from the running dev server
-            (:func:`~kg.store.neo4j_connection.resolve_connection`).
+        uri: Bolt URI; settings not given here come from
+            :func:`~kg.store.neo4j_settings.load_settings` (``SKILLKG_NEO4J_*`` variables, the
+            test server's connection file, defaults).
         user: User name.
         password: Password.
         database: Database name; the server's home database when omitted.
         namespace: Which store of the database this is (default ``"default"``).
         connect_timeout_s: Seconds to wait for the server before giving up.
         batch_size: Rows per ``UNWIND`` batch of a write.
-        create_schema: Create the uniqueness constraint and name index if missing.
+        create_schema: Create the uniqueness constraints and the name index if missing.
+        settings: All connection settings at once (then ``uri`` ... ``connect_timeout_s``
+            must not be given).
 
     Raises:
+        Neo4jSettingsError: If no password is given or configured (says where to set it).
         Neo4jAuthError: If the server refuses the credentials.
         Neo4jConnectionError: If no server answers within ``connect_timeout_s``.
         StoreError: If the database does not exist or the schema cannot be created.
@@ -92,27 +100,19 @@ class Neo4jStore(KnowledgeBase):
         password: str | None = None,
         database: str | None = None,
         namespace: str | None = None,
-        connect_timeout_s: float = 5.0,
+        connect_timeout_s: float | None = None,
         batch_size: int = DEFAULT_BATCH_SIZE,
         create_schema: bool = True,
+        settings: Neo4jSettings | None = None,
     ) -> None:
-        self.uri, self.user, secret = resolve_connection(uri, user, password)
-        if namespace is not None and (not isinstance(namespace, str) or not namespace):
-            raise StoreError(f"namespace must be a non-empty string, got {namespace!r}")
+        if settings is None:
+            settings = load_settings(uri, user, password, database, connect_timeout_s)
+        elif any(v is not None for v in (uri, user, password, database, connect_timeout_s)):
+            raise StoreError("give either settings or uri/user/password/database/timeout")
+        check_namespace(namespace)
         if batch_size < 1:
             raise StoreError(f"batch_size must be >= 1, got {batch_size}")
-        self.namespace = namespace or DEFAULT_NAMESPACE
-        self.batch_size = batch_size
-        self.database = database or ""
-        self._driver: Driver | None = connect(self.uri, self.user, secret, connect_timeout_s)
-        try:
-            with self._errors(), self._driver.session(database=database) as session:
-                self.database = session.run("RETURN 1").consume().database or self.database
-            if create_schema:
-                self._ensure_schema()
-        except BaseException:
-            self.close()
-            raise
+        super().__init__(settings, namespace or DEFAULT_NAMESPACE, batch_size, create_schema)
 
     def __repr__(self) -> str:
         return (
@@ -139,16 +139,23 @@ class Neo4jStore(KnowledgeBase):
             raise
         return store
 
-    def close(self) -> None:
-        """Close the driver (and its connections); the store cannot be used afterwards."""
-        if self._driver is not None:
-            self._driver.close()
-            self._driver = None
-
     # ----------------------------------------------------------------- writes
-    def add(self, entities: Iterable[Entity] = (), triples: Iterable[Triple] = ()) -> None:
-        """Add entities and triples in one all-or-nothing transaction (see the interface)."""
-        self.import_batches(entities, triples)
+    def add(
+        self,
+        entities: Iterable[Entity] = (),
+        triples: Iterable[Triple] = (),
+        *,
+        new: Collection[str] = (),
+    ) -> None:
+        """Add entities and triples in one all-or-nothing transaction (see the interface).
+
+        A write whose entities are all in ``new`` (logging an instance) runs without the
+        namespace lock; any other takes it.
+        """
+        entities, triples = list(entities), list(triples)
+        fresh = set(new)
+        lock = not all(isinstance(e, Entity) and e.name in fresh for e in entities)
+        self._write(lambda tx: self._write_in(tx, entities, triples, new=new, lock=lock))
 
     def import_batches(
         self,
@@ -157,7 +164,10 @@ class Neo4jStore(KnowledgeBase):
         replace: bool = False,
         progress: Callable[[int], None] | None = None,
     ) -> ImportSummary:
-        """Write entities and triples in batches inside ONE transaction, then check the counts.
+        """Write entities and triples in batches inside ONE transaction, checking each batch.
+
+        The namespace's lock is taken first: concurrent imports into one namespace run one
+        after the other (the second finds the work done and creates nothing).
 
         Args:
             entities: Entities to add or update.
@@ -169,30 +179,63 @@ class Neo4jStore(KnowledgeBase):
             What the write did.
 
         Raises:
-            StoreError: If the batch is invalid, the counts after the write disagree with what
-                was sent, or the server fails; the transaction is rolled back then (and on any
+            StoreError: If the batch is invalid, a check of what was written fails,
+                or the server fails; the transaction is rolled back then (and on any
                 exception ``progress`` raises), so the namespace is unchanged.
         """
-        with self._transaction() as tx:
-            summary = write_batches(
-                tx,
-                self.namespace,
-                list(entities),
-                list(triples),
-                self.batch_size,
-                replace,
-                progress,
-            )
-            tx.commit()
-        return summary
+        entities, triples = list(entities), list(triples)
+        return self._write(
+            lambda tx: self._write_in(tx, entities, triples, replace=replace, progress=progress)
+        )
+
+    def fill_if_empty(self, entities: Iterable[Entity], triples: Iterable[Triple]) -> bool:
+        """Fill an empty namespace under its lock; a concurrent second caller finds it full."""
+        entities, triples = list(entities), list(triples)
+
+        def work(tx: Any) -> bool:
+            self._lock(tx)
+            if tx.run(cypher.ANY_ENTITY, ns=self.namespace).single() is not None:
+                return False
+            self._write_in(tx, entities, triples, lock=False)
+            return True
+
+        return self._write(work)
 
     def clear(self) -> None:
-        """Delete every entity and triple of this namespace (one transaction)."""
-        with self._transaction() as tx:
+        """Delete every entity and triple of this namespace, and its lock (one transaction)."""
+
+        def work(tx: Any) -> None:
+            self._lock(tx)
             tx.run(cypher.CLEAR, ns=self.namespace).consume()
-            tx.commit()
+            tx.run(cypher.DROP_LOCK, ns=self.namespace).consume()
+
+        self._write(work)
+
+    def _write_in(
+        self,
+        tx: Any,
+        entities: list[Entity],
+        triples: list[Triple],
+        *,
+        new: Collection[str] = (),
+        replace: bool = False,
+        progress: Callable[[int], None] | None = None,
+        lock: bool = True,
+    ) -> ImportSummary:
+        if lock:
+            self._lock(tx)
+        return write_batches(
+            tx, self.namespace, entities, triples, self.batch_size, replace, progress, new
+        )
+
+    def _lock(self, tx: Any) -> None:
+        tx.run(cypher.LOCK_NAMESPACE, ns=self.namespace).consume()
 
     # --------------------------------------------------------------- entities
+    def is_empty(self) -> bool:
+        """Whether the namespace holds no entity."""
+        return not self._read(cypher.ANY_ENTITY)
+
     def has_entity(self, name: str) -> bool:
         """Whether the namespace holds an entity of that name."""
         return bool(self._read(cypher.HAS_ENTITY, name=name)[0]["found"])
@@ -270,22 +313,27 @@ class Neo4jStore(KnowledgeBase):
             raise UnknownEntityError(name)
         return sorted(rows[0]["names"])
 
-    def k_hop(self, name: str, k: int, direction: Direction = "both") -> Subgraph:
+    def k_hop(
+        self, name: str, k: int, direction: Direction = "both", instances: bool = True
+    ) -> Subgraph:
         """Return the entities within ``k`` hops of ``name`` and the triples among them.
 
         Out-hops are one ``ANY SHORTEST`` query (out-neighbourhoods of these graphs are
         small); ``in`` and ``both`` reach the hubs, where a breadth-first search with one
-        query per level moves less data. The triples among the entities are one more query.
+        query per level moves less data (and where ``instances=False`` filters each level).
+        The triples among the entities are one more query.
         """
         self._check_arguments(name, lambda: _check_k(k, direction))
-        if direction == "out" and k > 0:
+        if direction == "out" and k > 0 and instances:
             rows = self._read(cypher.reach_out(k), name=name)
             if not rows:
                 raise UnknownEntityError(name)
             hops = {reached: hop for reached, hop in rows[0]["reached"]}
             hops[name] = 0
         else:
-            hops = self._levels(name, k, direction)
+            if not self.has_entity(name):
+                raise UnknownEntityError(name)
+            hops = level_hops(name, k, lambda nodes: self._adjacency(nodes, direction, instances))
         triples = set()
         for chunk in cypher.chunks(list(hops), 10 * self.batch_size):
             for row in self._read(cypher.OUT_EDGES_OF, names=list(chunk)):
@@ -302,60 +350,17 @@ class Neo4jStore(KnowledgeBase):
         for name in (source, target):
             if not self.has_entity(name):
                 raise UnknownEntityError(name)
-        if source == target:
-            return [source]
-        parent: dict[str, str | None] = {source: None}
-        frontier = [source]
-        while frontier:
-            adjacent = self._adjacency(frontier, "out" if directed else "both")
-            following = []
-            for node in frontier:
-                for neighbour in adjacent[node]:
-                    if neighbour in parent:
-                        continue
-                    parent[neighbour] = node
-                    if neighbour == target:
-                        return unwind_path(parent, target)
-                    following.append(neighbour)
-            frontier = following
-        return None
+        direction: Direction = "out" if directed else "both"
+        return level_shortest_path(source, target, lambda nodes: self._adjacency(nodes, direction))
 
     # ---------------------------------------------------------------- helpers
-    def run_cypher(
-        self, query: str, parameters: Mapping[str, object] | None = None, write: bool = False
-    ) -> tuple[list[str], list[dict[str, Any]]]:
-        """Run a user's Cypher query; read-only unless ``write`` (the server refuses writes).
-
-        Returns:
-            The column names and the records (as dicts of driver values).
-
-        Raises:
-            ReadOnlyError: If the query writes and ``write`` is false.
-            StoreError: If the server refuses the query.
-        """
-        with self._errors(), self._session(WRITE_ACCESS if write else READ_ACCESS) as session:
-            return run_query(session, query, parameters, write)
-
-    def _levels(self, name: str, k: int, direction: Direction) -> dict[str, int]:
-        """Hop distances within ``k`` hops by breadth-first search, one query per level."""
-        if not self.has_entity(name):
-            raise UnknownEntityError(name)
-        hops = {name: 0}
-        frontier = [name]
-        for depth in range(1, k + 1):
-            adjacent = self._adjacency(frontier, direction)
-            frontier = [n for node in adjacent for n in adjacent[node] if n not in hops]
-            frontier = list(dict.fromkeys(frontier))
-            hops |= dict.fromkeys(frontier, depth)
-            if not frontier:
-                break
-        return hops
-
-    def _adjacency(self, names: Sequence[str], direction: Direction) -> dict[str, list[str]]:
+    def _adjacency(
+        self, names: Sequence[str], direction: Direction, instances: bool = True
+    ) -> dict[str, list[str]]:
         """Sorted distinct neighbours of each name, in the order of ``names``."""
         found: dict[str, list[str]] = {}
         for chunk in cypher.chunks(list(names), 10 * self.batch_size):
-            for row in self._read(cypher.adjacency(direction), names=list(chunk)):
+            for row in self._read(cypher.adjacency(direction, instances), names=list(chunk)):
                 found[row["name"]] = sorted(set(row["names"]))
         return {name: found.get(name, []) for name in names}
 
@@ -368,32 +373,18 @@ class Neo4jStore(KnowledgeBase):
                 raise UnknownEntityError(name) from None
             raise
 
-    def _read(self, query: str, **params: object) -> list[Any]:
-        with self._errors(), self._session(READ_ACCESS) as session:
-            return list(session.run(query, params, ns=self.namespace))
 
-    @contextmanager
-    def _session(self, mode: str) -> Iterator[Any]:
-        if self._driver is None:
-            raise StoreError(f"{self!r} is closed")
-        with self._driver.session(database=self.database or None, default_access_mode=mode) as s:
-            yield s
-
-    @contextmanager
-    def _transaction(self) -> Iterator[Any]:
-        with (
-            self._errors(),
-            self._session(WRITE_ACCESS) as session,
-            session.begin_transaction() as tx,
-        ):
-            yield tx
-
-    def _errors(self) -> Any:
-        return driver_errors(self.uri, self.user)
-
-    def _ensure_schema(self) -> None:
-        with self._errors(), self._session(WRITE_ACCESS) as session:
-            ensure_schema(session)
+def check_namespace(namespace: object) -> None:
+    """Raise :class:`StoreError` unless ``namespace`` is ``None`` or a usable namespace name."""
+    if namespace is None:
+        return
+    if not isinstance(namespace, str) or not namespace.strip():
+        raise StoreError(f"namespace must be a non-empty string, got {namespace!r}")
+    if len(namespace) > MAX_NAMESPACE_LENGTH:
+        raise StoreError(
+            f"namespace {namespace[:40]!r}... has {len(namespace)} characters; the limit is "
+            f"{MAX_NAMESPACE_LENGTH}"
+        )
 
 
 def _check_query(relation: str | None, direction: str) -> None:

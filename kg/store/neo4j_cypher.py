@@ -9,7 +9,13 @@ Graph model (one database, many stores):
   ``:INSTANCEOF``), carrying the exact relation name as its ``relation`` property;
 * one composite uniqueness constraint on ``(:Entity).ns, .name`` (supported by Neo4j 5
   community) makes a name unique within a namespace and backs every lookup by name; a range
-  index on ``(:Entity).name`` serves Cypher users who look a name up across namespaces.
+  index on ``(:Entity).name`` serves Cypher users who look a name up across namespaces;
+* one ``(:SkillKGNamespace {ns})`` node per namespace (not an ``Entity``: no query of the
+  knowledge sees it) is the namespace's write lock: a write that may touch existing entities
+  (an import, a first fill, ``add``) sets a property on it first, which holds Neo4j's lock on
+  the node until the transaction ends, so such writes to one namespace run one after the other
+  and a first fill is never done twice. Logging an instance creates only new entities and
+  needs no lock, so vector environments log side by side.
 
 Why the namespace is a property under a composite constraint: Neo4j community has one user
 database, so stores must share it; with the namespace as a parameter no query text is ever
@@ -27,7 +33,7 @@ text (and one cached plan) per depth.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Collection, Iterator, Mapping, Sequence
 from functools import lru_cache
 from typing import Any
 
@@ -37,6 +43,8 @@ from kg.store.base import Entity, Triple
 ENTITY_LABEL = "Entity"
 CONSTRAINT_NAME = "skillkg_entity_ns_name"
 NAME_INDEX_NAME = "skillkg_entity_name"
+LOCK_LABEL = "SkillKGNamespace"
+LOCK_CONSTRAINT_NAME = "skillkg_namespace_ns"
 
 #: Node properties the backend uses itself; entity properties of these names are escaped.
 RESERVED_KEYS: frozenset[str] = frozenset({"ns", "name", "layer", "ktype", "description"})
@@ -54,8 +62,17 @@ CREATE_CONSTRAINT = (
 CREATE_NAME_INDEX = (
     f"CREATE INDEX {NAME_INDEX_NAME} IF NOT EXISTS FOR (n:{ENTITY_LABEL}) ON (n.name)"
 )
+CREATE_LOCK_CONSTRAINT = (
+    f"CREATE CONSTRAINT {LOCK_CONSTRAINT_NAME} IF NOT EXISTS "
+    f"FOR (n:{LOCK_LABEL}) REQUIRE n.ns IS UNIQUE"
+)
 SHOW_SCHEMA = "SHOW INDEXES YIELD name RETURN name"  # a constraint's index has its name
 AWAIT_INDEXES = "CALL db.awaitIndexes(60)"
+#: Takes the namespace's write lock (held until the transaction ends).
+LOCK_NAMESPACE = (
+    f"MERGE (l:{LOCK_LABEL} {{ns: $ns}}) SET l.locked_at = datetime() RETURN count(l) AS locked"
+)
+DROP_LOCK = f"MATCH (l:{LOCK_LABEL} {{ns: $ns}}) DELETE l"
 
 _MATCH_ONE = "MATCH (a:Entity {ns: $ns, name: $name})"
 #: Every node of the namespace; ``name IS NOT NULL`` lets the planner seek the (ns, name) index.
@@ -71,8 +88,7 @@ LIST_ENTITIES = (
     f"{_IN_NS} AND ($layer IS NULL OR n.layer = $layer) "
     "AND ($ktype IS NULL OR n.ktype = $ktype) RETURN properties(n) AS props"
 )
-COUNT_ENTITIES = f"{_IN_NS} RETURN count(n) AS count"
-COUNT_TRIPLES = f"{_IN_NS} RETURN sum(COUNT {{ (n)-->() }}) AS count"
+ANY_ENTITY = f"{_IN_NS} RETURN n.name AS name LIMIT 1"
 COUNT_BY_TYPE = f"{_IN_NS} RETURN n.layer AS layer, n.ktype AS ktype, count(*) AS c"
 COUNT_BY_RELATION = f"{_IN_NS} MATCH (n)-[r]->() RETURN r.relation AS relation, count(*) AS c"
 OUT_EDGES = f"{_MATCH_ONE} RETURN [(a)-[r]->(b) | [r.relation, b.name]] AS edges"
@@ -123,6 +139,19 @@ def merge_entities(layer: Layer, ktype: KnowledgeType) -> str:
 
 
 @lru_cache(maxsize=256)
+def create_entities(layer: Layer, ktype: KnowledgeType) -> str:
+    """Create one batch of new entities (the uniqueness constraint refuses a taken name)."""
+    labels = f"{quoted(LAYER_LABELS[layer])}:{quoted(KTYPE_LABELS[ktype])}"
+    return (
+        "UNWIND $rows AS row "
+        f"CREATE (n:Entity:{labels} {{ns: $ns, name: row.name, layer: $layer, ktype: $ktype, "
+        "description: row.description}) "
+        "SET n += row.props "
+        "RETURN count(n) AS written"
+    )
+
+
+@lru_cache(maxsize=256)
 def merge_triples(relation: str) -> str:
     """Add one batch of triples of one relation (rows: ``[head, tail]``), set semantics."""
     return (
@@ -142,11 +171,15 @@ def neighbours(relation: str | None, direction: str) -> str:
 
 
 @lru_cache(maxsize=8)
-def adjacency(direction: str) -> str:
-    """The neighbour names of a list of entities, one row per entity (for breadth-first search)."""
+def adjacency(direction: str, instances: bool = True) -> str:
+    """The neighbour names of a list of entities, one row per entity (for breadth-first search).
+
+    With ``instances`` false, neighbours of knowledge type instance are left out.
+    """
+    where = "" if instances else " WHERE b.ktype <> 'instance'"
     return (
         "UNWIND $names AS name MATCH (a:Entity {ns: $ns, name: name}) "
-        f"RETURN name, [(a){_arrow(None, direction)}(b) | b.name] AS names"
+        f"RETURN name, [(a){_arrow(None, direction)}(b){where} | b.name] AS names"
     )
 
 
@@ -231,23 +264,26 @@ def chunks(rows: Sequence[object], size: int) -> list[Sequence[object]]:
 
 
 def write_plan(
-    entities: Sequence[Entity], triples: Sequence[Triple]
+    entities: Sequence[Entity], triples: Sequence[Triple], new: Collection[str] = ()
 ) -> Iterator[tuple[str, dict[str, object], list[object]]]:
     """The queries of a write: ``(query, parameters, rows)``, entities first.
 
-    Entities are grouped by layer and knowledge type (their labels), triples by relation
-    (their relationship type), so that each group is one ``UNWIND`` query text.
+    Entities are grouped by layer and knowledge type (their labels) and by whether they must be
+    new (``CREATE``) or may exist (``MERGE``); triples by relation (their relationship type);
+    each group is one ``UNWIND`` query text.
     """
-    groups: dict[tuple[Layer, KnowledgeType], list[object]] = {}
+    fresh = set(new)
+    groups: dict[tuple[Layer, KnowledgeType, bool], list[object]] = {}
     for e in entities:
         row = {
             "name": e.name,
             "description": e.description,
             "props": encode_properties(e.properties),
         }
-        groups.setdefault((e.layer, e.ktype), []).append(row)
-    for (layer, ktype), rows in groups.items():
-        yield merge_entities(layer, ktype), {"layer": layer.value, "ktype": ktype.value}, rows
+        groups.setdefault((e.layer, e.ktype, e.name in fresh), []).append(row)
+    for (layer, ktype, create), rows in groups.items():
+        query = create_entities(layer, ktype) if create else merge_entities(layer, ktype)
+        yield query, {"layer": layer.value, "ktype": ktype.value}, rows
     by_relation: dict[str, list[object]] = {}
     for t in triples:
         by_relation.setdefault(t.relation, []).append([t.head, t.tail])

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 from collections import Counter, deque
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from functools import lru_cache
 from pathlib import Path
 from urllib.parse import quote, unquote
@@ -120,6 +120,36 @@ class RdfStore(KnowledgeBase):
         self.graph.serialize(destination=path, format=fmt)
         return path
 
+    @classmethod
+    def load(cls, path: str | Path, fmt: str | None = None, prepared: bool = True) -> RdfStore:
+        """Read a graph written by :meth:`serialize` (held in memory; writes are not saved).
+
+        Args:
+            path: The file.
+            fmt: Its RDF format; guessed from the suffix when omitted (``.ttl`` turtle,
+                ``.nt``, ``.n3``, ``.rdf``/``.owl``/``.xml`` RDF/XML, ``.jsonld``).
+            prepared: See the class.
+
+        Raises:
+            StoreError: If the file is missing, does not parse, or is not a SkillKG-Gym graph.
+        """
+        from rdflib.util import guess_format
+
+        path = Path(path)
+        if not path.is_file():
+            raise StoreError(f"RDF file {path} does not exist (write one with serialize())")
+        fmt = fmt or guess_format(str(path)) or "turtle"
+        graph = Graph()
+        try:
+            graph.parse(path, format=fmt)
+        except Exception as error:  # rdflib raises many parser-specific types
+            raise StoreError(f"cannot read {path} as RDF ({fmt}): {error}") from None
+        if (ONTOLOGY, RDF.type, OWL.Ontology) not in graph:
+            raise StoreError(f"{path} is not a SkillKG-Gym knowledge graph (no {ONTOLOGY})")
+        store = cls(prepared=prepared)
+        store.graph += graph
+        return store
+
     def _header(self) -> None:
         g = self.graph
         g.add((ONTOLOGY, RDF.type, OWL.Ontology))
@@ -136,10 +166,16 @@ class RdfStore(KnowledgeBase):
         g.add((JSON_LIST, RDF.type, RDFS.Datatype))
 
     # ----------------------------------------------------------------- writes
-    def add(self, entities: Iterable[Entity] = (), triples: Iterable[Triple] = ()) -> None:
+    def add(
+        self,
+        entities: Iterable[Entity] = (),
+        triples: Iterable[Triple] = (),
+        *,
+        new: Collection[str] = (),
+    ) -> None:
         """Add entities and triples in one all-or-nothing write (see the interface)."""
         entities, triples = list(entities), list(triples)
-        validate_batch(self, entities, triples)
+        validate_batch(self, entities, triples, new=new)
         final: dict[str, Entity] = {}  # merged in batch order, as the embedded store does
         for entity in entities:
             previous = final.get(entity.name)
@@ -252,13 +288,22 @@ class RdfStore(KnowledgeBase):
         rows = self.graph.query(query, initNs={"kgr": KGR}, initBindings={"start": start})
         return sorted(entity_name(row[0]) for row in rows)  # type: ignore[index]
 
-    def k_hop(self, name: str, k: int, direction: Direction = "both") -> Subgraph:
+    def k_hop(
+        self, name: str, k: int, direction: Direction = "both", instances: bool = True
+    ) -> Subgraph:
         """Return the entities within ``k`` hops of ``name`` and the triples among them."""
         self._require(name)
         check_direction(direction)
         if k < 0:
             raise StoreError(f"k must be >= 0, got {k}")
-        hops = bfs_hops(name, k, lambda node: self._adjacent(node, direction))
+        instance = KTYPE_CLASSES[KnowledgeType.INSTANCE]
+
+        def adjacent(node: str) -> Iterator[str]:
+            for other in self._adjacent(node, direction):
+                if instances or (entity_uri(other), RDF.type, instance) not in self.graph:
+                    yield other
+
+        hops = bfs_hops(name, k, adjacent)
         triples = {
             Triple(head, relation, tail)
             for head in hops

@@ -233,9 +233,15 @@ PARAM_PREFIX = "param."
 OUTCOME_PREFIX = "outcome."
 
 
-def instance_identifier(template: str, timestamp: str, ordinal: int) -> str:
-    """A deterministic 6-character identifier for the ``ordinal``-th instance of a template."""
-    digest = hashlib.sha256(f"{template}|{timestamp}|{ordinal}".encode()).hexdigest()
+def instance_identifier(template: str, timestamp: str, attempt: int) -> str:
+    """A deterministic 6-character identifier of an instance (or instance action) name.
+
+    Args:
+        template: What the name belongs to (the template, or the instance of an action).
+        timestamp: The execution's time (or, for an action, its template action).
+        attempt: Which name to try (the next one after a name turned out to be taken).
+    """
+    digest = hashlib.sha256(f"{template}|{timestamp}|{attempt}".encode()).hexdigest()
     alphabet = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
     number = int(digest, 16)
     chars = []

@@ -91,3 +91,32 @@ def test_bad_catalogue_is_named(tmp_path: Path) -> None:
     broken.write_text("[meta\nname = 1\n")
     result = runner.invoke(kb_app, ["stats", "--make-drink", "--catalogue", str(broken)])
     assert result.exit_code == 2 and "broken.toml" in result.output
+
+
+def test_a_bogus_variant_exits_2_without_a_traceback(tmp_path: Path) -> None:
+    for command in (["stats"], ["show", "cup.o"]):
+        result = runner.invoke(kb_app, [*command, "--data", str(tmp_path), "--variant", "bogus"])
+        assert result.exit_code == 2, result.output
+        assert (
+            "unknown variant 'bogus'" in result.output and "split, meta, skillkg" in result.output
+        )
+        assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+def test_stats_and_show_read_a_store_address(tmp_path: Path) -> None:
+    from kg.makedrink import build_make_drink_kb, load_catalogue
+    from kg.store import open as open_store
+
+    address = f"sqlite:///{tmp_path / 'kb.sqlite'}"
+    with open_store(address) as kb:
+        source = build_make_drink_kb(load_catalogue())
+        kb.add(source.entities(), source.triples())
+        logged = kb.add_instance("Pour_Soda_a.t", {"seed": 0}, {"success": True})
+    stats = _json(["stats", "--kb", address, "--format", "json"])
+    assert stats["store"] == address and stats["by_knowledge_type"]["instance"] == 4
+    shown = runner.invoke(kb_app, ["show", "Pour_Soda_a.t", "--kb", address])
+    assert shown.exit_code == 0 and logged.name in shown.output
+    hidden = runner.invoke(kb_app, ["show", "Pour_Soda_a.t", "--kb", address, "--no-instances"])
+    assert hidden.exit_code == 0 and logged.name not in hidden.output
+    bad = runner.invoke(kb_app, ["stats", "--kb", "http://127.0.0.1:7474"])
+    assert bad.exit_code == 2 and "unknown knowledge-base address scheme 'http'" in bad.output

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
+import time
 import uuid
 from collections.abc import Iterator
 from pathlib import Path
@@ -117,3 +119,90 @@ def test_unreachable_server_is_a_clear_error() -> None:
     result = runner.invoke(app, ["query", "--cypher", "RETURN 1", "--uri", uri, "--password", "x"])
     assert result.exit_code == 2
     assert uri in result.output and "skillkg kb neo4j start" in result.output
+
+
+def _invoke(args: list[str]) -> tuple[int, str]:
+    """Run the commands in this process (a spawned one: a second user at the same time)."""
+    result = runner.invoke(app, args)
+    return result.exit_code, result.output
+
+
+@pytest.mark.neo4j
+def test_two_identical_imports_at_once_both_succeed(namespace: str, connection: list[str]) -> None:
+    args = ["import", "--make-drink", "--namespace", namespace, *connection]
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        answers = pool.map(_invoke, [args, args])
+    assert [code for code, _ in answers] == [0, 0], answers
+    created = sorted("created 175 entities" in output for _, output in answers)
+    assert created == [False, True], "one imports, the other finds the work done"
+    assert all("MISMATCH" not in output for _, output in answers)
+
+
+def test_import_into_a_file_store(tmp_path: Path) -> None:
+    address = f"sqlite:///{tmp_path / 'kb.sqlite'}"
+    first = runner.invoke(app, ["import", "--make-drink", "--kb", address])
+    assert first.exit_code == 0, first.output
+    assert "created 175 entities and 581 triples" in first.stdout
+    again = runner.invoke(app, ["import", "--make-drink", "--kb", address])
+    assert again.exit_code == 0 and "created 0 entities and 0 triples" in again.stdout
+    refused = runner.invoke(app, ["import", "--make-drink", "--kb", address, "--replace"])
+    assert refused.exit_code == 2 and "--replace needs a Neo4j store" in refused.output
+    bogus = runner.invoke(app, ["import", "--variant", "bogus", "--kb", address])
+    assert bogus.exit_code == 2 and "unknown variant 'bogus'" in bogus.output
+
+
+@pytest.mark.neo4j
+@pytest.mark.parametrize(
+    "params",
+    [
+        ["--cypher", "LOAD CSV FROM 'file:///etc/passwd' AS l RETURN l"],
+        ["--cypher", "LOAD CSV FROM $u AS l RETURN l", "--param", "u=file:///etc/passwd"],
+        ["--cypher", "CALL () { LOAD CSV FROM 'file:///etc/hostname' AS l RETURN l } RETURN l"],
+    ],
+)
+def test_a_read_only_query_cannot_read_server_files(
+    connection: list[str], params: list[str]
+) -> None:
+    result = runner.invoke(app, ["query", *params, *connection])
+    assert result.exit_code == 2, result.output
+    assert "LOAD CSV" in result.output and "--write" in result.output
+    assert "root:" not in result.output
+
+
+@pytest.mark.neo4j
+def test_a_huge_result_is_cut_by_the_limit_quickly(connection: list[str]) -> None:
+    query = ["query", "--cypher", "UNWIND range(1, 2000000) AS i RETURN i", *connection]
+    begin = time.perf_counter()
+    result = runner.invoke(app, [*query, "--format", "jsonl"])
+    assert time.perf_counter() - begin < 15.0
+    assert result.exit_code == 0, result.output
+    assert [json.loads(line)["i"] for line in result.stdout.splitlines()] == list(range(1, 1001))
+    assert "stopped at --limit 1000 rows" in result.stderr
+    few = runner.invoke(app, [*query, "--limit", "3"])
+    assert few.exit_code == 0 and "(3 rows)" in few.stdout
+
+
+@pytest.mark.neo4j
+def test_a_long_query_is_stopped_by_the_timeout(connection: list[str]) -> None:
+    slow = "UNWIND range(1, 2000000000) AS i WITH i WHERE i < 0 RETURN count(i) AS n"
+    begin = time.perf_counter()
+    result = runner.invoke(app, ["query", "--cypher", slow, "--timeout", "1", *connection])
+    assert time.perf_counter() - begin < 20.0
+    assert result.exit_code == 2, result.output
+    assert "ran past its timeout of 1 s" in result.output
+
+
+@pytest.mark.neo4j
+def test_the_table_stays_readable(connection: list[str]) -> None:
+    wide = (
+        "UNWIND range(1, 300) AS i RETURN i, "
+        "CASE i WHEN 300 THEN reduce(s = '', x IN range(1, 20000) | s + 'w') ELSE 'a' END AS text"
+    )
+    result = runner.invoke(app, ["query", "--cypher", wide, *connection])
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    assert len(lines) == 2 + 300 + 1 and lines[-1] == "(300 rows)"
+    assert max(len(line) for line in lines) <= 80
+    assert lines[-2].endswith("…") and len(result.stdout) < 30_000
+    full = _query(connection, wide)
+    assert len(full[-1]["text"]) == 20000  # JSON keeps whole values

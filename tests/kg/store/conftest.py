@@ -2,19 +2,23 @@
 
 A backend is a factory returning an empty store; every contract test runs over each of them.
 The Neo4j backend gives each test its own namespace on the shared test server and deletes it
-afterwards; its tests carry the ``neo4j`` marker and need the server (see ``tests/kg/conftest``).
+afterwards; its tests carry the ``neo4j`` marker and need the server (see
+``tests/neo4j_fixtures.py``). The file backend gets a new file in a temporary folder.
 """
 
 from __future__ import annotations
 
+import tempfile
 import uuid
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import pytest
 
 from kg.store import KnowledgeBase, MemoryStore
 from kg.store.neo4j import Neo4jStore
 from kg.store.rdf import RdfStore
+from kg.store.sqlite import SqliteStore
 
 
 def temporary_neo4j_store() -> Neo4jStore:
@@ -22,8 +26,14 @@ def temporary_neo4j_store() -> Neo4jStore:
     return Neo4jStore(namespace=f"test-{uuid.uuid4().hex[:12]}")
 
 
+def temporary_file_store() -> SqliteStore:
+    """A file store in a new temporary folder (removed with the folder by the caller)."""
+    return SqliteStore(Path(tempfile.mkdtemp(prefix="skillkg-kb-")) / "kb.sqlite")
+
+
 BACKENDS: dict[str, Callable[[], KnowledgeBase]] = {
     "memory": MemoryStore,
+    "file": temporary_file_store,
     "neo4j": temporary_neo4j_store,
     "rdf": RdfStore,
 }
@@ -45,3 +55,7 @@ def empty_kb(request: pytest.FixtureRequest) -> Iterator[KnowledgeBase]:
         if isinstance(kb, Neo4jStore):
             kb.clear()
         kb.close()
+        if isinstance(kb, SqliteStore):
+            for path in kb.path.parent.iterdir():
+                path.unlink()
+            kb.path.parent.rmdir()

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from kg.errors import SchemaError, StoreError, UnknownEntityError
-from kg.schema import KnowledgeType, Layer
+from kg.errors import EntityExistsError, SchemaError, StoreError, UnknownEntityError
+from kg.schema import MAX_NAME_LENGTH, KnowledgeType, Layer
 from kg.store import Entity, KnowledgeBase, Triple
 
 E = Entity.from_name
@@ -244,3 +244,55 @@ def test_triples_listing(kb: KnowledgeBase) -> None:
         ("subject", "ur5.i"),
         ("with", "spoon.o"),
     ]
+
+
+def test_instances_can_be_left_out_of_a_walk(kb: KnowledgeBase) -> None:
+    before = kb.k_hop("Make_Coffee_a.t", 2)
+    into_spoon = kb.k_hop("spoon.o", 2, direction="in")
+    record = kb.add_instance("Make_Coffee_a.t", {"seed": 1}, {"success": True})
+    assert record.name in kb.k_hop("Make_Coffee_a.t", 2).hops
+    assert set(record.actions) & set(kb.k_hop("spoon.o", 1, direction="in").hops)
+    assert kb.k_hop("Make_Coffee_a.t", 2, instances=False) == before
+    assert kb.k_hop("spoon.o", 2, direction="in", instances=False) == into_spoon
+    around = kb.k_hop(record.name, 1, instances=False)  # the center itself is kept
+    assert around.hops[record.name] == 0 and "Make_Coffee_a.t" in around.hops
+    assert all(kb.get_entity(n).ktype is not KnowledgeType.INSTANCE for n in around.nodes[1:])
+    assert Triple(record.name, "instanceof", "Make_Coffee_a.t") in around.triples
+
+
+def test_a_write_of_new_entities_refuses_taken_names(kb: KnowledgeBase) -> None:
+    before = (kb.stats(), kb.triples())
+    with pytest.raises(EntityExistsError, match=r"cup\.o"):
+        kb.add([E("mug.o"), E("cup.o")], [Triple("mug.o", "on", "cup.o")], new=["cup.o"])
+    assert (kb.stats(), kb.triples()) == before and not kb.has_entity("mug.o")
+    kb.add([E("mug.o")], [Triple("mug.o", "on", "cup.o")], new=["mug.o"])
+    assert kb.neighbours("mug.o", "on") == ["cup.o"]
+
+
+def test_same_time_instances_get_distinct_names(kb: KnowledgeBase) -> None:
+    stamp = "2026-12-14T10:00:00+00:00"
+    first = kb.add_instance("Make_Coffee_a.t", {"seed": 1}, {"success": True}, timestamp=stamp)
+    second = kb.add_instance("Make_Coffee_a.t", {"seed": 2}, {"success": True}, timestamp=stamp)
+    assert first.name != second.name and set(first.actions).isdisjoint(second.actions)
+    records = kb.instances("Make_Coffee_a.t")
+    assert sorted(r.parameters["seed"] for r in records) == [1, 2]
+    assert [r.name for r in records] == sorted([first.name, second.name])
+
+
+def test_fill_if_empty_fills_once(empty_kb: KnowledgeBase) -> None:
+    assert empty_kb.is_empty()
+    with pytest.raises(StoreError, match="does not exist"):
+        empty_kb.fill_if_empty([E("mug.o")], [Triple("mug.o", "on", "table.o")])
+    assert empty_kb.is_empty()
+    assert empty_kb.fill_if_empty(ENTITIES, TRIPLES) is True
+    assert not empty_kb.is_empty() and empty_kb.stats().triples == len(TRIPLES)
+    assert empty_kb.fill_if_empty([E("mug.o")], []) is False
+    assert not empty_kb.has_entity("mug.o")
+
+
+def test_names_longer_than_the_schema_allows_are_refused(kb: KnowledgeBase) -> None:
+    longest = "a" * (MAX_NAME_LENGTH - 2) + ".o"
+    kb.add([E(longest)])
+    assert kb.get_entity(longest).name == longest
+    with pytest.raises(SchemaError, match=f"limited to {MAX_NAME_LENGTH}"):
+        E("a" * 10_000 + ".o")

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 from neo4j import Driver
 
-from kg.errors import StoreError, UnknownEntityError
+from kg.errors import EntityExistsError, StoreError, UnknownEntityError
 from kg.neo4j_server import ConnectionSettings
 from kg.schema import KnowledgeType, Layer
 from kg.store import Entity, KnowledgeBase, MemoryStore, Triple
@@ -26,7 +26,8 @@ from kg.store.neo4j import (
     Neo4jStore,
     ReadOnlyError,
 )
-from kg.store.neo4j_cypher import CONSTRAINT_NAME
+from kg.store.neo4j_cypher import CONSTRAINT_NAME, LOCK_LABEL
+from kg.store.neo4j_query import stream_cypher
 from tests.kg.store.test_contract import ENTITIES, TRIPLES
 
 E = Entity.from_name
@@ -194,6 +195,24 @@ def test_follow_may_reuse_an_edge_like_the_embedded_store(store: Neo4jStore) -> 
     assert store.k_hop("c.o", 1) == memory.k_hop("c.o", 1)
 
 
+@pytest.mark.neo4j
+def test_writes_take_the_namespace_lock_and_clear_drops_it(
+    store: Neo4jStore, neo4j_driver: Driver
+) -> None:
+    def locks() -> int:
+        query = f"MATCH (l:{LOCK_LABEL} {{ns: $ns}}) RETURN count(l) AS n"
+        records, _, _ = neo4j_driver.execute_query(query, ns=store.namespace)
+        return records[0]["n"]
+
+    store.add(ENTITIES, TRIPLES)
+    assert locks() == 1 and store.stats().entities == len(ENTITIES)  # not an Entity
+    store.add([E("mug.o")], new=["mug.o"])
+    with pytest.raises(EntityExistsError, match="mug"):
+        store.add([E("mug.o")], new=["mug.o"])
+    store.clear()
+    assert locks() == 0 and store.is_empty()
+
+
 # ------------------------------------------------------------------ faults
 def test_unreachable_server_fails_fast_with_the_fix() -> None:
     begin = time.perf_counter()
@@ -223,11 +242,15 @@ def test_an_unknown_database_is_named(neo4j_settings: ConnectionSettings) -> Non
 
 @pytest.mark.neo4j
 def test_reads_are_read_only_and_closed_stores_refuse(store: Neo4jStore) -> None:
-    with pytest.raises(ReadOnlyError, match="read-only"):
-        store.run_cypher("CREATE (n:Entity {ns: $ns, name: 'x.o'})", {"ns": store.namespace})
+    create = "CREATE (n:Entity {ns: $ns, name: 'x.o'})"
+    with (
+        pytest.raises(ReadOnlyError, match="writes"),
+        stream_cypher(store, create, {"ns": store.namespace}),
+    ):
+        pass
     assert not store.has_entity("x.o")
-    keys, rows = store.run_cypher("RETURN $v AS v", {"v": AWKWARD})
-    assert keys == ["v"] and rows == [{"v": AWKWARD}]
+    with stream_cypher(store, "RETURN $v AS v", {"v": AWKWARD}) as rows:
+        assert rows.keys == ["v"] and list(rows) == [{"v": AWKWARD}]
     other = Neo4jStore(namespace=store.namespace)
     other.close()
     other.close()  # idempotent
