@@ -4,10 +4,13 @@ The robot is told the task, the object labels and where the objects are (paper, 
 four fixed areas with known coordinates, no perception). The observation is the ``k``-hop
 neighbourhood of the task's node in the knowledge base (:meth:`KnowledgeBase.k_hop`), plus the
 candidate prior templates (added when farther than ``k`` hops, with hop ``k + 1``) and the
-triples linking them to the neighbourhood. Nodes keep :attr:`Subgraph.nodes` order (hop, then
-name; the task node first), the added candidates follow in catalogue order; edges are ordered by
-their farther end's hop, nearer end's hop, then (head, relation, tail). When there are more than
-``max_nodes`` nodes the task node and the candidates are kept and the farthest others dropped;
+triples linking them to the neighbourhood. The instance layer (logged executions) is left out
+unless the observer is built with ``instances=True`` (``observe_instances=True`` of the
+environments), so that logging episodes changes neither the observation nor its cost. Nodes
+keep :attr:`Subgraph.nodes` order (hop, then name; the task node first), the added candidates
+follow in catalogue order; edges are ordered by their farther end's hop, nearer end's hop,
+then (head, relation, tail). When there are more than ``max_nodes`` nodes the task node and
+the candidates are kept and the farthest others dropped;
 edges beyond ``max_edges`` are dropped from the end (``info["dropped_nodes"]``,
 ``info["dropped_edges"]`` count them).
 
@@ -33,7 +36,7 @@ from gymnasium import spaces
 from kg.makedrink.model import Catalogue, Template
 from kg.makedrink.predicates import State
 from kg.schema import RELATIONS, KnowledgeType, Layer
-from kg.store.base import KnowledgeBase, Triple
+from kg.store.base import Entity, KnowledgeBase, Triple
 
 LAYERS: tuple[Layer, ...] = tuple(Layer)
 KTYPES: tuple[KnowledgeType, ...] = tuple(KnowledgeType)
@@ -172,6 +175,8 @@ class KGObserver:
         k_hops: Depth of the neighbourhood.
         max_nodes: Node padding (and truncation) size.
         max_edges: Edge padding (and truncation) size.
+        instances: Walk the instance layer too (logged executions enter the observation;
+            an observation then grows with them, and must be refreshed after each is logged).
     """
 
     def __init__(
@@ -183,12 +188,14 @@ class KGObserver:
         k_hops: int,
         max_nodes: int,
         max_edges: int,
+        instances: bool = False,
     ) -> None:
         self.kb, self.layout = kb, layout
         self.candidates = tuple(candidates)
         self.k_hops, self.max_nodes, self.max_edges = k_hops, max_nodes, max_edges
+        self.instances = instances
         self.task_types = tuple(t.name for t in catalogue.task_types.values())
-        self.vocabulary = {e.name: i for i, e in enumerate(kb.entities())}
+        self.vocabulary = {e.name: i for i, e in enumerate(self._known_entities())}
         self.node_dim = CANDIDATE_START + len(self.candidates)
         low = np.zeros(self.node_dim, np.float32)
         high = np.ones(self.node_dim, np.float32)
@@ -280,8 +287,20 @@ class KGObserver:
             dropped_edges=dropped_edges,
         )
 
+    def _known_entities(self) -> list[Entity]:
+        """The entities ``node_id`` numbers: all, or (by default) all but the instances."""
+        if self.instances:
+            return self.kb.entities()
+        kept = [
+            e
+            for kt in KTYPES
+            if kt is not KnowledgeType.INSTANCE
+            for e in self.kb.entities(ktype=kt)
+        ]
+        return sorted(kept, key=lambda entity: entity.name)
+
     def _neighbourhood(self, task: str) -> tuple[tuple[str, ...], dict[str, int], set, int]:
-        sub = self.kb.k_hop(task, self.k_hops)
+        sub = self.kb.k_hop(task, self.k_hops, instances=self.instances)
         hops = dict(sub.hops)
         nodes = list(sub.nodes)
         triples = set(sub.triples)
@@ -291,9 +310,8 @@ class KGObserver:
             nodes.append(name)
         members = set(nodes)
         for name in added:
-            triples |= {
-                t for t in self.kb.k_hop(name, 1).triples if t.head in members and t.tail in members
-            }
+            near = self.kb.k_hop(name, 1, instances=self.instances)
+            triples |= {t for t in near.triples if t.head in members and t.tail in members}
         dropped = max(len(nodes) - self.max_nodes, 0)
         if dropped:
             protected = [task, *self.candidates]

@@ -10,15 +10,30 @@ argument           default      allowed
 ``split``          env-specific ``"train"`` (priors), ``"test"`` (tests), ``"all"``
 ``obs_mode``       ``"dict"``   ``"dict"`` (padded arrays), ``"graph"`` (``spaces.Graph``)
 ``execution``      symbolic     ``"symbolic"``, ``"physics"`` (the MuJoCo simulation)
-``kb``             ``None``     a :class:`~kg.store.base.KnowledgeBase` (built when ``None``)
+``kb``             ``None``     a :class:`~kg.store.base.KnowledgeBase`, or an address
+                                ``kg.store.open`` takes (``"sqlite:///kb.sqlite"``,
+                                ``"bolt://host:7687?namespace=NS"``, ``"memory:"``); an
+                                empty store is filled with the make-drink knowledge, once
+                                however many environments open it at the same time;
+                                ``None``: the embedded store built from the catalogue
 ``catalogue``      ``None``     a make-drink TOML path or a ``Catalogue`` (packaged: ``None``)
 ``log_instances``  ``False``    ``bool``: log each episode in the KB's instance layer
+``observe_instances`` ``False`` ``bool``: let the observed neighbourhood walk the instance
+                                layer (logged executions); by default it does not, so an
+                                observation stays the same size and costs the same however
+                                many instances are logged
 ``render_mode``    ``None``     ``None``, ``"rgb_array"``
-``k_hops``         ``2``        ``int >= 0``: depth of the observed KG neighbourhood
-``max_nodes``      ``128``      ``int >= 1``: node padding of the observation
-``max_edges``      ``512``      ``int >= 1``: edge padding of the observation
+``k_hops``         ``2``        ``0 <= int <= 16``: depth of the observed KG neighbourhood
+``max_nodes``      ``128``      ``1 <= int <= 65536``: node padding of the observation
+``max_edges``      ``512``      ``1 <= int <= 262144``: edge padding of the observation
 ``reward_weights`` ``None``     mapping of reward term to weight (:mod:`skillkg_env.rewards`)
 ================== ============ ========================================================
+
+The upper bounds keep one observation bounded (at the limits a ``dict`` observation is about
+13 MB with the packaged catalogue's 24 node features: 65,536 x 24 float32 features and
+3 x 262,144 int64 edge entries) and lie far above any neighbourhood of these knowledge bases
+(a make-drink task's 2-hop neighbourhood has under 200 nodes); a padding of ``10**9`` would
+ask for about 100 GB per observation and end in a ``MemoryError``.
 """
 
 from __future__ import annotations
@@ -28,10 +43,11 @@ import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
-from urllib.parse import parse_qs, urlsplit, urlunsplit
 
 from kg.makedrink import Catalogue, build_make_drink_kb, load_catalogue
 from kg.makedrink.model import Template
+from kg.store import AddressError, parse_address
+from kg.store import open as open_store
 from kg.store.base import KnowledgeBase
 from skillkg_env.execution.registry import EXECUTIONS
 from skillkg_env.rewards import check_weights
@@ -52,6 +68,7 @@ ARGUMENTS: tuple[str, ...] = (
     "kb",
     "catalogue",
     "log_instances",
+    "observe_instances",
     "render_mode",
     "k_hops",
     "max_nodes",
@@ -65,6 +82,7 @@ DEFAULTS: dict[str, Any] = {
     "kb": None,
     "catalogue": None,
     "log_instances": False,
+    "observe_instances": False,
     "render_mode": None,
     "k_hops": 2,
     "max_nodes": 128,
@@ -84,9 +102,10 @@ class EnvOptions:
     split: str
     obs_mode: str
     execution: str
-    kb: KnowledgeBase | None
+    kb: KnowledgeBase | str | None
     catalogue: Catalogue | str | os.PathLike | None
     log_instances: bool
+    observe_instances: bool
     render_mode: str | None
     k_hops: int
     max_nodes: int
@@ -101,13 +120,27 @@ def _choice(env_id: str, name: str, value: object, allowed: Sequence[object]) ->
         )
 
 
-def _integer(env_id: str, name: str, value: object, minimum: int) -> None:
+#: Upper bounds of the sizes (see the module docstring for the reason).
+MAX_K_HOPS = 16
+MAX_NODES = 65_536
+MAX_EDGES = 262_144
+_SIZE_REASON = (
+    "larger paddings make every observation (and its space) huge for no neighbourhood of "
+    "these knowledge bases, which stay under a few hundred nodes"
+)
+
+
+def _integer(
+    env_id: str, name: str, value: object, minimum: int, maximum: int | None = None
+) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
         raise OptionError(f"{env_id}: {name}={value!r} must be an integer >= {minimum}")
+    if maximum is not None and value > maximum:
+        raise OptionError(
+            f"{env_id}: {name}={value!r} is above the limit {maximum}: {_SIZE_REASON}"
+        )
 
 
-#: URI schemes of the Neo4j driver that ``kb`` accepts.
-NEO4J_SCHEMES: tuple[str, ...] = ("bolt", "bolt+s", "bolt+ssc", "neo4j", "neo4j+s", "neo4j+ssc")
 #: The Neo4j namespace the environments use unless the address names one (``?namespace=``).
 DEFAULT_NEO4J_NAMESPACE = "skillkg-env"
 
@@ -115,38 +148,38 @@ DEFAULT_NEO4J_NAMESPACE = "skillkg-env"
 def _kb(env_id: str, value: object) -> None:
     if value is None or isinstance(value, KnowledgeBase):
         return
-    if isinstance(value, str):
-        scheme = urlsplit(value).scheme
-        if scheme in NEO4J_SCHEMES:
-            return
-        raise OptionError(
-            f"{env_id}: kb={value!r}: a knowledge-base address must be a Neo4j URI "
-            f"({', '.join(s + '://' for s in NEO4J_SCHEMES)}), e.g. 'bolt://127.0.0.1:7687'; "
-            "or pass a KnowledgeBase object, or leave kb unset for the embedded store"
-        )
+    if isinstance(value, str | os.PathLike):
+        try:
+            parse_address(value)
+        except AddressError as error:
+            raise OptionError(
+                f"{env_id}: kb={value!r}: {error}; or pass a kg.store.KnowledgeBase, or leave "
+                "kb unset for the embedded store"
+            ) from None
+        return
     raise OptionError(
-        f"{env_id}: kb must be a kg.store.KnowledgeBase, a Neo4j URI or None, "
+        f"{env_id}: kb must be a kg.store.KnowledgeBase, a knowledge-base address (e.g. "
+        f"'sqlite:///kb.sqlite', 'bolt://127.0.0.1:7687?namespace=NS') or None, "
         f"got {type(value).__name__}"
     )
 
 
 def open_kb_address(address: str, catalogue: Catalogue) -> KnowledgeBase:
-    """Open a Neo4j knowledge base from ``bolt://host:port[?namespace=NAME]``.
+    """Open the store at an address (:func:`kg.store.open`), filling it when it is empty.
 
-    User and password come from ``SKILLKG_NEO4J_USER`` / ``SKILLKG_NEO4J_PASSWORD`` (or the
-    running test server's settings). A namespace that holds nothing yet is filled with the
-    make-drink knowledge (test templates as task nodes only), so the first environment on a
-    fresh server builds it and later ones reuse it.
+    A store that holds nothing yet is filled with the make-drink knowledge (test templates as
+    task nodes only), in one write that the store makes atomic with its emptiness check
+    (:meth:`~kg.store.base.KnowledgeBase.fill_if_empty`): of several environments opening a
+    new file or Neo4j namespace at once, exactly one fills it and the others use it. A Neo4j
+    address without ``?namespace=`` uses :data:`DEFAULT_NEO4J_NAMESPACE`; user and password
+    come from ``SKILLKG_NEO4J_USER`` / ``SKILLKG_NEO4J_PASSWORD`` or the test server's
+    connection file.
     """
-    from kg.store.neo4j import Neo4jStore
-
-    parts = urlsplit(address)
-    namespace = parse_qs(parts.query).get("namespace", [DEFAULT_NEO4J_NAMESPACE])[0]
-    uri = urlunsplit((parts.scheme, parts.netloc, parts.path, "", ""))
-    store = Neo4jStore(uri=uri, namespace=namespace)
+    store = open_store(address, default_namespace=DEFAULT_NEO4J_NAMESPACE)
     try:
-        if store.stats().entities == 0:
-            build_make_drink_kb(catalogue, kb=store, include_tests="task_nodes")
+        if store.is_empty():
+            knowledge = build_make_drink_kb(catalogue, include_tests="task_nodes")
+            store.fill_if_empty(knowledge.entities(), knowledge.triples())
     except BaseException:
         store.close()
         raise
@@ -196,12 +229,15 @@ def parse_options(
     _choice(env_id, "obs_mode", values["obs_mode"], OBS_MODES)
     _choice(env_id, "execution", values["execution"], EXECUTIONS)
     _choice(env_id, "render_mode", values["render_mode"], RENDER_MODES)
-    if not isinstance(values["log_instances"], bool):
-        raise OptionError(f"{env_id}: log_instances={values['log_instances']!r} must be a bool")
-    _integer(env_id, "k_hops", values["k_hops"], 0)
-    _integer(env_id, "max_nodes", values["max_nodes"], 1)
-    _integer(env_id, "max_edges", values["max_edges"], 1)
+    for name in ("log_instances", "observe_instances"):
+        if not isinstance(values[name], bool):
+            raise OptionError(f"{env_id}: {name}={values[name]!r} must be a bool")
+    _integer(env_id, "k_hops", values["k_hops"], 0, MAX_K_HOPS)
+    _integer(env_id, "max_nodes", values["max_nodes"], 1, MAX_NODES)
+    _integer(env_id, "max_edges", values["max_edges"], 1, MAX_EDGES)
     _kb(env_id, values["kb"])
+    if isinstance(values["kb"], os.PathLike):
+        values["kb"] = os.fspath(values["kb"])
     _catalogue(env_id, values["catalogue"])
     try:
         weights = check_weights(values["reward_weights"], reward_defaults, env_id)
@@ -266,7 +302,7 @@ def resolve_kb(
 ) -> KnowledgeBase:
     """The knowledge base an environment observes: built from the catalogue, opened, or checked.
 
-    ``kb`` may be a store, a Neo4j address (see :func:`open_kb_address`) or ``None`` (the
+    ``kb`` may be a store, an address (see :func:`open_kb_address`) or ``None`` (the
     embedded store built from the catalogue).
 
     A given store must hold every prior template with its action sequence and every task's

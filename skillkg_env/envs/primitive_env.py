@@ -118,6 +118,7 @@ class MakeDrinkPrimitivesEnv(gym.Env):
             options.k_hops,
             options.max_nodes,
             options.max_edges,
+            instances=options.observe_instances,
         )
         executor = make_executor(
             options.execution, ExecutorContext(catalogue, self.kb, self.render_mode)

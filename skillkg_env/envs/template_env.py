@@ -108,9 +108,9 @@ class TemplateSelectionEnv(gym.Env):
     ``split`` (``"test"`` default: the test templates; ``"train"``: the priors, for which the
     right answer includes the task's own template, which is among the candidates; ``"all"``),
     ``obs_mode``, ``execution`` (``"symbolic"`` default, or ``"physics"``: MuJoCo), ``kb``,
-    ``catalogue``, ``log_instances``, ``render_mode`` (``None``, ``"rgb_array"``), ``k_hops``
-    (2), ``max_nodes`` (128), ``max_edges`` (512), ``reward_weights``; see
-    :mod:`skillkg_env.options`.
+    ``catalogue``, ``log_instances``, ``observe_instances``, ``render_mode`` (``None``,
+    ``"rgb_array"``), ``k_hops`` (2), ``max_nodes`` (128), ``max_edges`` (512),
+    ``reward_weights``; see :mod:`skillkg_env.options`.
 
     ## Version History
     * v0: initial version (symbolic and physics execution; the four variants one class
@@ -146,6 +146,7 @@ class TemplateSelectionEnv(gym.Env):
             options.k_hops,
             options.max_nodes,
             options.max_edges,
+            instances=options.observe_instances,
         )
         context = ExecutorContext(self.catalogue, self.kb, self.render_mode)
         self.executor = make_executor(options.execution, context)
@@ -261,8 +262,9 @@ class TemplateSelectionEnv(gym.Env):
                 self.kb, prior.name, params, result, correct, self.options.execution
             )
             info["instance"] = record.name
-            self.refresh()
-            view = self._view(task)
+            if self.observer.instances:  # the new instance is part of the neighbourhood
+                self._views.clear()
+                view = self._view(task)
         if result.final_state is not None:
             self._state = result.final_state
         self._outcome, self._done = result.success, True
@@ -284,8 +286,9 @@ class TemplateSelectionEnv(gym.Env):
         """Forget the cached observations and transfers.
 
         The environment caches each task's observed neighbourhood and each (prior, task)
-        transfer; it refreshes them itself after logging an instance. Call this after changing
-        the knowledge base from outside the environment.
+        transfer (logging an instance changes neither, unless ``observe_instances=True``, when
+        the environment refreshes the view itself). Call this after changing the knowledge
+        base from outside the environment.
         """
         self._views.clear()
         self._transfers.clear()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import multiprocessing
 import uuid
 
 import gymnasium as gym
@@ -66,5 +67,44 @@ def test_bolt_address_gives_the_same_episodes(
 
 
 def test_bad_address_is_named() -> None:
-    with pytest.raises(OptionError, match="Neo4j URI"):
+    with pytest.raises(OptionError, match=r"scheme 'http'.*accepted: memory:.*bolt"):
         gym.make("SkillKG/AllTasks-v0", kb="http://127.0.0.1:7474")
+
+
+def _log_episodes(address: str, seed: int, episodes: int) -> list[str]:
+    """One of several processes: open the environment on ``address``, log ``episodes``."""
+    env = gym.make("SkillKG/AllTasks-v0", kb=address, log_instances=True)
+    try:
+        env.reset(seed=seed)
+        names = []
+        for episode in range(episodes):
+            env.reset()
+            _, _, _, _, info = env.step((seed + episode) % env.action_space.n)
+            names.append(info["instance"])
+        return names
+    finally:
+        env.close()
+
+
+def test_environments_share_a_new_namespace(neo4j_settings: ConnectionSettings) -> None:
+    namespace = f"test-env-{uuid.uuid4().hex[:8]}"
+    address = f"{neo4j_settings.uri}?namespace={namespace}"
+    processes, episodes = 4, 10
+    try:
+        with multiprocessing.get_context("spawn").Pool(processes) as pool:
+            logged = pool.starmap(_log_episodes, [(address, s, episodes) for s in range(processes)])
+        names = [name for batch in logged for name in batch]
+        assert len(names) == processes * episodes == len(set(names))
+        with Neo4jStore(uri=neo4j_settings.uri, namespace=namespace) as store:
+            found = {
+                r.name
+                for p in gym.make("SkillKG/AllTasks-v0").unwrapped.candidates
+                for r in store.instances(p.name)
+            }
+            assert found == set(names)
+            memory = gym.make("SkillKG/AllTasks-v0").unwrapped.kb
+            instance_entities = store.stats().by_ktype["instance"]
+            assert store.stats().entities == memory.stats().entities + instance_entities
+    finally:
+        with Neo4jStore(uri=neo4j_settings.uri, namespace=namespace) as store:
+            store.clear()

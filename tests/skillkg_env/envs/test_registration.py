@@ -136,10 +136,10 @@ def test_bad_values_say_what_is_allowed(kwarg: str, value: object, expected: str
     assert kwarg in str(error.value)
 
 
-def test_kb_addresses_must_be_neo4j_uris() -> None:
-    with pytest.raises(OptionError, match="must be a Neo4j URI"):
-        gym.make("SkillKG/AllTasks-v0", kb="sqlite:///kb.db")
-    with pytest.raises(OptionError, match="KnowledgeBase, a Neo4j URI or None"):
+def test_kb_addresses_must_name_a_backend() -> None:
+    with pytest.raises(OptionError, match="unknown knowledge-base address scheme 'ftp'"):
+        gym.make("SkillKG/AllTasks-v0", kb="ftp://127.0.0.1/kb.db")
+    with pytest.raises(OptionError, match="KnowledgeBase, a knowledge-base address"):
         gym.make("SkillKG/AllTasks-v0", kb=42)
 
 
@@ -175,6 +175,7 @@ def test_every_argument_is_accepted_by_the_template_envs(catalogue) -> None:
         "kb": build_make_drink_kb(catalogue),
         "catalogue": catalogue,
         "log_instances": True,
+        "observe_instances": True,
         "render_mode": "rgb_array",
         "k_hops": 1,
         "max_nodes": 64,

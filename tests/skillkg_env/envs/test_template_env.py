@@ -151,7 +151,7 @@ def test_log_instances_writes_the_instance_layer(catalogue) -> None:
 
 
 def test_logged_instances_enter_a_train_task_observation(catalogue) -> None:
-    env = gym.make(ALL, split="train", log_instances=True)
+    env = gym.make(ALL, split="train", log_instances=True, observe_instances=True)
     obs, info = env.reset(seed=0, options={"task": "Pour_Soda_a"})
     before = int(obs["node_mask"].sum())
     obs, _, _, _, info = env.step(0)
