@@ -13,7 +13,7 @@ from typing import Annotated
 
 import typer
 
-from benchmarks import alignment, evaluator_speed, extraction
+from benchmarks import alignment, evaluator_speed, extraction, soak
 from benchmarks.common.cli import names as _names
 from benchmarks.common.cli import run_or_exit as _run
 from benchmarks.common.runs import default_out
@@ -34,6 +34,7 @@ bench_app.command("physics-speed")(physics_speed.command)
 bench_app.command("rl")(rl_cli.command)
 bench_app.command("skill-transfer")(skill_transfer_cli.command)
 bench_app.command("extraction")(extraction.command)
+bench_app.command("soak")(soak.command)
 
 
 @bench_app.command("link-prediction")

@@ -350,7 +350,8 @@ class KnowledgeBase(ABC):
 
         Raises:
             UnknownEntityError: If the template is unknown.
-            StoreError: If it is not a template or a value cannot be stored.
+            StoreError: If it is not a template (or has no action sequence), or a value cannot
+                be stored.
         """
         return _instances.log_instance(self, template, parameters, outcome, timestamp)
 
@@ -364,3 +365,37 @@ class KnowledgeBase(ABC):
 
     def _record(self, name: str) -> InstanceRecord:
         return _instances.instance_record(self, name)
+
+    def _generation(self) -> object | None:
+        """A token that changes whenever a write may change stored knowledge, or ``None``.
+
+        Writes that only add new entities (logging an instance) keep it. Backends that give
+        one let :meth:`instance_pattern` reuse an action sequence until the token changes;
+        ``None`` (the default) means read it every time.
+        """
+        return None
+
+    def instance_pattern(self, template: str) -> _instances.InstancePattern:
+        """What logging an execution of ``template`` writes, less the names and values.
+
+        Cached while :meth:`_generation` holds, so that logging reads nothing of the template
+        (a walk of its action sequence otherwise) per logged execution.
+
+        Raises:
+            UnknownEntityError: If the template is unknown.
+            StoreError: If it is not a template, or has no action sequence.
+        """
+        token = self._generation()
+        cache: dict[str, tuple[object, _instances.InstancePattern]] = self.__dict__.setdefault(
+            "_pattern_cache", {}
+        )
+        hit = cache.get(template)
+        if token is not None and hit is not None and hit[0] == token:
+            return hit[1]
+        entity = self.get_entity(template)
+        if entity.ktype is not KnowledgeType.TEMPLATE:
+            raise StoreError(f"{template!r} is a {entity.ktype.value}, not a template")
+        pattern = _instances.InstancePattern.of(entity, self.action_sequence(template))
+        if token is not None:
+            cache[template] = (token, pattern)
+        return pattern

@@ -58,44 +58,70 @@ class InstanceBatch:
         return tuple(entity.name for entity in self.entities)
 
 
-def instance_batch(
-    template: Entity,
-    steps: Sequence[ActionStep],
-    parameters: Mapping[str, PropertyValue],
-    outcome: Mapping[str, PropertyValue],
-    timestamp: str,
-    attempt: int = 0,
-) -> InstanceBatch:
-    """Build the entities and triples that log one execution of ``template``.
+@dataclass(frozen=True)
+class InstancePattern:
+    """What every logged execution of one template shares, worked out once per template.
 
-    Raises:
-        StoreError: If a parameter or outcome value cannot be stored.
+    Attributes:
+        template: The template entity.
+        stem: The template name's stem (an instance is ``<stem>_<id>.<suffix>``).
+        suffix: Its layer suffix.
+        steps: Per template action: its name, its concept's stem, and the ``(relation,
+            target)`` edges its instance action gets (``executes``, ``instanceof``, subject,
+            object, complements).
     """
-    ident = instance_identifier(template.name, timestamp, attempt)
-    parsed = parse_name(template.name)
-    name = f"{parsed.stem}_{ident}.{parsed.suffix}"
-    properties: dict[str, PropertyValue] = {"timestamp": timestamp}
-    properties |= {PARAM_PREFIX + k: v for k, v in parameters.items()}
-    properties |= {OUTCOME_PREFIX + k: v for k, v in outcome.items()}
-    entities = [Entity(name, template.layer, KnowledgeType.INSTANCE, "", properties)]
-    triples = [Triple(name, "instanceof", template.name)]
-    action_names = []
-    for index, step in enumerate(steps):
-        stem = parse_name(step.concept).stem
-        action = f"{stem}_{instance_identifier(name, step.name, index)}.a"
-        action_names.append(action)
-        entities.append(Entity(action, Layer.ACTION, KnowledgeType.INSTANCE, "", {}))
-        triples += [Triple(name, "contain", action), Triple(action, "executes", step.name)]
-        triples.append(Triple(action, "instanceof", step.concept))
-        if step.subject:
-            triples.append(Triple(action, "subject", step.subject))
-        if step.object:
-            triples.append(Triple(action, "object", step.object))
-        triples += [Triple(action, rel, target) for rel, target in step.complements]
-    if action_names:
-        triples += [Triple(name, "start", action_names[0]), Triple(name, "end", action_names[-1])]
-        triples += [Triple(a, "next", b) for a, b in itertools.pairwise(action_names)]
-    return InstanceBatch(name, tuple(entities), tuple(dict.fromkeys(triples)))
+
+    template: Entity
+    stem: str
+    suffix: str
+    steps: tuple[tuple[str, str, tuple[tuple[str, str], ...]], ...]
+
+    @classmethod
+    def of(cls, template: Entity, steps: Sequence[ActionStep]) -> InstancePattern:
+        """The pattern of a template with this action sequence."""
+        parsed = parse_name(template.name)
+        rows = []
+        for step in steps:
+            edges = [("executes", step.name), ("instanceof", step.concept)]
+            if step.subject:
+                edges.append(("subject", step.subject))
+            if step.object:
+                edges.append(("object", step.object))
+            edges += step.complements
+            rows.append((step.name, parse_name(step.concept).stem, tuple(edges)))
+        return cls(template, parsed.stem, parsed.suffix, tuple(rows))
+
+    def batch(
+        self,
+        parameters: Mapping[str, PropertyValue],
+        outcome: Mapping[str, PropertyValue],
+        timestamp: str,
+        attempt: int = 0,
+    ) -> InstanceBatch:
+        """The entities and triples that log one execution.
+
+        Raises:
+            StoreError: If a parameter or outcome value cannot be stored.
+        """
+        template = self.template
+        name = f"{self.stem}_{instance_identifier(template.name, timestamp, attempt)}.{self.suffix}"
+        properties: dict[str, PropertyValue] = {"timestamp": timestamp}
+        properties |= {PARAM_PREFIX + k: v for k, v in parameters.items()}
+        properties |= {OUTCOME_PREFIX + k: v for k, v in outcome.items()}
+        entities = [Entity(name, template.layer, KnowledgeType.INSTANCE, "", properties)]
+        triples = [Triple(name, "instanceof", template.name)]
+        actions = [
+            f"{stem}_{instance_identifier(name, step, index)}.a"
+            for index, (step, stem, _) in enumerate(self.steps)
+        ]
+        for action, (_, _, edges) in zip(actions, self.steps, strict=True):
+            entities.append(Entity(action, Layer.ACTION, KnowledgeType.INSTANCE, "", {}))
+            triples.append(Triple(name, "contain", action))
+            triples += [Triple(action, relation, target) for relation, target in edges]
+        if actions:
+            triples += [Triple(name, "start", actions[0]), Triple(name, "end", actions[-1])]
+            triples += [Triple(a, "next", b) for a, b in itertools.pairwise(actions)]
+        return InstanceBatch(name, tuple(entities), tuple(dict.fromkeys(triples)))
 
 
 def log_instance(
@@ -106,20 +132,34 @@ def log_instance(
     timestamp: str | None = None,
 ) -> InstanceRecord:
     """Log one execution of a template (see :meth:`KnowledgeBase.add_instance`)."""
-    entity = kb.get_entity(template)
-    if entity.ktype is not KnowledgeType.TEMPLATE:
-        raise StoreError(f"{template!r} is a {entity.ktype.value}, not a template")
-    steps = kb.action_sequence(template)
+    pattern = kb.instance_pattern(template)
     timestamp = timestamp or utc_now()
     for attempt in range(NAME_ATTEMPTS):
-        batch = instance_batch(entity, steps, parameters, outcome, timestamp, attempt)
+        batch = pattern.batch(parameters, outcome, timestamp, attempt)
         try:
             kb.add(batch.entities, batch.triples, new=batch.names)
         except EntityExistsError:
             continue
-        return instance_record(kb, batch.name)
+        return _written_record(batch, template)
     raise StoreError(
         f"no free instance name for {template!r} at {timestamp} after {NAME_ATTEMPTS} attempts"
+    )
+
+
+def _written_record(batch: InstanceBatch, template: str) -> InstanceRecord:
+    """The record of an instance just written (what :func:`instance_record` reads back)."""
+    props = batch.entities[0].properties
+    return InstanceRecord(
+        name=batch.name,
+        template=template,
+        timestamp=str(props["timestamp"]),
+        parameters={
+            k[len(PARAM_PREFIX) :]: v for k, v in props.items() if k.startswith(PARAM_PREFIX)
+        },
+        outcome={
+            k[len(OUTCOME_PREFIX) :]: v for k, v in props.items() if k.startswith(OUTCOME_PREFIX)
+        },
+        actions=tuple(entity.name for entity in batch.entities[1:]),
     )
 
 

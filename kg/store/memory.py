@@ -25,9 +25,9 @@ from kg.store.base import (
     Triple,
     check_direction,
     merged,
-    validate_batch,
 )
 from kg.store.search import bfs_hops, unwind_path
+from kg.store.validate import changes_existing, validate_batch
 
 _Adjacency = dict[str, dict[str, list[str]]]
 
@@ -52,6 +52,7 @@ class MemoryStore(KnowledgeBase):
         self._in_i: _Adjacency = {}
         self._triples: set[Triple] = set()
         self._relation_counts: Counter[str] = Counter()
+        self._version = 0  # bumped by every write that may change stored knowledge
 
     # ----------------------------------------------------------------- writes
     def add(
@@ -64,19 +65,22 @@ class MemoryStore(KnowledgeBase):
         """Add entities and triples in one all-or-nothing write (see the interface)."""
         entities, triples = list(entities), list(triples)
         validate_batch(self, entities, triples, new=new)
+        if changes_existing(entities, triples, new):
+            self._version += 1
         for entity in entities:
             self._entities[entity.name] = merged(self._entities.get(entity.name), entity)
+        stored, counts, kinds = self._triples, self._relation_counts, self._entities
         for triple in triples:
-            if triple in self._triples:
+            if triple in stored:
                 continue
-            self._triples.add(triple)
-            self._relation_counts[triple.relation] += 1
-            head, relation, tail = triple.head, triple.relation, triple.tail
-            if self._is_instance(tail):
+            stored.add(triple)
+            head, relation, tail = triple
+            counts[relation] += 1
+            if kinds[tail].ktype is KnowledgeType.INSTANCE:
                 _append(self._out_i, head, relation, tail)
             else:
                 _insert(self._out, head, relation, tail)
-            if self._is_instance(head):
+            if kinds[head].ktype is KnowledgeType.INSTANCE:
                 _append(self._in_i, tail, relation, head)
             else:
                 _insert(self._in, tail, relation, head)
@@ -84,6 +88,9 @@ class MemoryStore(KnowledgeBase):
     def is_empty(self) -> bool:
         """Whether the store holds no entity."""
         return not self._entities
+
+    def _generation(self) -> object | None:
+        return self._version
 
     # --------------------------------------------------------------- entities
     def has_entity(self, name: str) -> bool:
@@ -223,9 +230,6 @@ class MemoryStore(KnowledgeBase):
         return None
 
     # ---------------------------------------------------------------- helpers
-    def _is_instance(self, name: str) -> bool:
-        return self._entities[name].ktype is KnowledgeType.INSTANCE
-
     def _maps(self, direction: Direction, instances: bool) -> Iterator[_Adjacency]:
         if direction in ("out", "both"):
             yield self._out
@@ -251,7 +255,14 @@ def _insert(adjacency: _Adjacency, node: str, relation: str, other: str) -> None
 
 
 def _append(adjacency: _Adjacency, node: str, relation: str, other: str) -> None:
-    adjacency.setdefault(node, {}).setdefault(relation, []).append(other)
+    by_relation = adjacency.get(node)
+    if by_relation is None:
+        by_relation = adjacency[node] = {}
+    bucket = by_relation.get(relation)
+    if bucket is None:
+        by_relation[relation] = [other]
+    else:
+        bucket.append(other)
 
 
 def _lookup(adjacency: _Adjacency, node: str, relation: str | None) -> Iterable[str]:

@@ -52,6 +52,7 @@ from kg.store.neo4j_connection import (
 from kg.store.neo4j_settings import Neo4jSettings, Neo4jSettingsError, load_settings
 from kg.store.neo4j_write import ImportSummary, write_batches
 from kg.store.search import level_hops, level_shortest_path
+from kg.store.validate import changes_existing
 
 __all__ = [
     "ImportSummary",
@@ -149,12 +150,13 @@ class Neo4jStore(Neo4jClient, KnowledgeBase):
     ) -> None:
         """Add entities and triples in one all-or-nothing transaction (see the interface).
 
-        A write whose entities are all in ``new`` (logging an instance) runs without the
-        namespace lock; any other takes it.
+        A write that only adds new entities and triples from them (logging an instance) runs
+        without the namespace lock; any other takes it.
         """
         entities, triples = list(entities), list(triples)
-        fresh = set(new)
-        lock = not all(isinstance(e, Entity) and e.name in fresh for e in entities)
+        typed = all(isinstance(e, Entity) for e in entities)
+        typed = typed and all(isinstance(t, Triple) for t in triples)
+        lock = not typed or changes_existing(entities, triples, new)
         self._write(lambda tx: self._write_in(tx, entities, triples, new=new, lock=lock))
 
     def import_batches(
@@ -232,6 +234,9 @@ class Neo4jStore(Neo4jClient, KnowledgeBase):
         tx.run(cypher.LOCK_NAMESPACE, ns=self.namespace).consume()
 
     # --------------------------------------------------------------- entities
+    def _generation(self) -> object | None:
+        return self._read(cypher.GENERATION)[0]["generation"] or "none"
+
     def is_empty(self) -> bool:
         """Whether the namespace holds no entity."""
         return not self._read(cypher.ANY_ENTITY)

@@ -12,9 +12,10 @@ Graph model (one database, many stores):
   index on ``(:Entity).name`` serves Cypher users who look a name up across namespaces;
 * one ``(:SkillKGNamespace {ns})`` node per namespace (not an ``Entity``: no query of the
   knowledge sees it) is the namespace's write lock: a write that may touch existing entities
-  (an import, a first fill, ``add``) sets a property on it first, which holds Neo4j's lock on
-  the node until the transaction ends, so such writes to one namespace run one after the other
-  and a first fill is never done twice. Logging an instance creates only new entities and
+  (an import, a first fill, ``add``) sets a new random ``generation`` on it first, which holds
+  Neo4j's lock on the node until the transaction ends, so such writes to one namespace run one
+  after the other and a first fill is never done twice; the ``generation`` tells readers that
+  cached action sequences may be stale. Logging an instance creates only new entities and
   needs no lock, so vector environments log side by side.
 
 Why the namespace is a property under a composite constraint: Neo4j community has one user
@@ -70,8 +71,10 @@ SHOW_SCHEMA = "SHOW INDEXES YIELD name RETURN name"  # a constraint's index has 
 AWAIT_INDEXES = "CALL db.awaitIndexes(60)"
 #: Takes the namespace's write lock (held until the transaction ends).
 LOCK_NAMESPACE = (
-    f"MERGE (l:{LOCK_LABEL} {{ns: $ns}}) SET l.locked_at = datetime() RETURN count(l) AS locked"
+    f"MERGE (l:{LOCK_LABEL} {{ns: $ns}}) SET l.generation = randomUUID() RETURN count(l) AS n"
 )
+#: The token of the namespace's last write that may have changed stored knowledge.
+GENERATION = f"OPTIONAL MATCH (l:{LOCK_LABEL} {{ns: $ns}}) RETURN l.generation AS generation"
 DROP_LOCK = f"MATCH (l:{LOCK_LABEL} {{ns: $ns}}) DELETE l"
 
 _MATCH_ONE = "MATCH (a:Entity {ns: $ns, name: $name})"

@@ -14,7 +14,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
-from typing import Literal, Union
+from typing import Literal, NamedTuple, Union
 
 from kg.errors import StoreError
 from kg.schema import (
@@ -30,6 +30,10 @@ Scalar = Union[str, int, float, bool]
 PropertyValue = Union[Scalar, list[str], list[int], list[float], list[bool]]
 Direction = Literal["out", "in", "both"]
 DIRECTIONS: tuple[str, ...] = ("out", "in", "both")
+
+
+#: Property value types stored as they are (exact types: the fast path of check_properties).
+_SCALAR_TYPES = (str, int, float, bool)
 
 
 def check_properties(properties: Mapping[str, object], owner: str) -> dict[str, PropertyValue]:
@@ -48,10 +52,21 @@ def check_properties(properties: Mapping[str, object], owner: str) -> dict[str, 
     """
     checked: dict[str, PropertyValue] = {}
     for key, value in properties.items():
-        if not isinstance(key, str) or not key:
-            raise StoreError(f"{owner}: property names must be non-empty strings, got {key!r}")
-        if key == "name":
-            raise StoreError(f"{owner}: 'name' is reserved and cannot be a property")
+        if type(key) is not str or not key or key == "name":
+            _bad_key(key, owner)
+        kind = type(value)
+        if kind in _SCALAR_TYPES:  # the common case, checked without building lists
+            if kind is float and not math.isfinite(value):  # type: ignore[arg-type]
+                raise StoreError(f"{owner}: property {key!r} is not finite")
+            checked[key] = value  # type: ignore[assignment]
+            continue
+        if kind is list and value and type(value[0]) in _SCALAR_TYPES:
+            first = type(value[0])
+            if all(type(item) is first for item in value) and (
+                first is not float or all(math.isfinite(item) for item in value)
+            ):
+                checked[key] = list(value)
+                continue
         items = value if isinstance(value, list) else [value]
         if not all(isinstance(item, (str, int, float, bool)) for item in items):
             raise StoreError(
@@ -62,8 +77,14 @@ def check_properties(properties: Mapping[str, object], owner: str) -> dict[str, 
             raise StoreError(f"{owner}: list property {key!r} mixes types")
         if any(isinstance(item, float) and not math.isfinite(item) for item in items):
             raise StoreError(f"{owner}: property {key!r} is not finite")
-        checked[key] = list(value) if isinstance(value, list) else value
+        checked[key] = list(value) if isinstance(value, list) else value  # type: ignore[assignment]
     return checked
+
+
+def _bad_key(key: object, owner: str) -> None:
+    if key == "name":
+        raise StoreError(f"{owner}: 'name' is reserved and cannot be a property")
+    raise StoreError(f"{owner}: property names must be non-empty strings, got {key!r}")
 
 
 @dataclass(frozen=True)
@@ -121,9 +142,12 @@ class Entity:
         )
 
 
-@dataclass(frozen=True, order=True)
-class Triple:
-    """A directed, labelled edge ``head --relation--> tail``."""
+class Triple(NamedTuple):
+    """A directed, labelled edge ``head --relation--> tail``.
+
+    A named tuple: immutable, ordered by (head, relation, tail), and hashed and compared at C
+    speed, which matters for a store that holds hundreds of thousands of them.
+    """
 
     head: str
     relation: str
@@ -241,14 +265,16 @@ def instance_identifier(template: str, timestamp: str, attempt: int) -> str:
         timestamp: The execution's time (or, for an action, its template action).
         attempt: Which name to try (the next one after a name turned out to be taken).
     """
-    digest = hashlib.sha256(f"{template}|{timestamp}|{attempt}".encode()).hexdigest()
-    alphabet = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-    number = int(digest, 16)
+    digest = hashlib.blake2b(f"{template}|{timestamp}|{attempt}".encode(), digest_size=8)
+    number = int.from_bytes(digest.digest(), "big")
     chars = []
     for _ in range(6):
-        number, index = divmod(number, len(alphabet))
-        chars.append(alphabet[index])
+        number, index = divmod(number, 62)
+        chars.append(_BASE62[index])
     return "".join(chars)
+
+
+_BASE62 = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
 
 
 def utc_now() -> str:

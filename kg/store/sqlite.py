@@ -11,7 +11,7 @@ file at once (vector environments logging instances, a benchmark reading while a
   failing; readers never wait (write-ahead log), and each read sees the last committed write.
   :meth:`SqliteStore.fill_if_empty` checks and fills under the lock, so of several processes
   filling a new file exactly one writes and the others find it done.
-* **Memory.** The process holds a page cache of ``cache_mib`` (default 8 MiB) whatever the
+* **Memory.** The process holds a page cache of ``cache_mib`` (default 2 MiB) whatever the
   file's size; logged instances do not grow it.
 
 Answers equal the embedded store's (the contract suite runs over this backend too).
@@ -48,12 +48,12 @@ from kg.store.base import (
     merged,
 )
 from kg.store.search import level_hops, level_shortest_path
-from kg.store.validate import KnownEntities, batch_names, validate_batch
+from kg.store.validate import KnownEntities, batch_names, changes_existing, validate_batch
 
 #: Seconds a write waits for another process's write to finish.
 DEFAULT_BUSY_TIMEOUT_S = 60.0
-#: Page cache of one connection, MiB.
-DEFAULT_CACHE_MIB = 8
+#: Page cache of one connection, MiB (SQLite's default size; the RSS it adds is bounded by it).
+DEFAULT_CACHE_MIB = 2
 
 
 class SqliteStore(KnowledgeBase):
@@ -115,7 +115,8 @@ class SqliteStore(KnowledgeBase):
                 )
             for statement in sql.SCHEMA:
                 cur.execute(statement)
-            cur.executemany(sql.META_SET, [("format", sql.FORMAT), ("version", sql.VERSION)])
+            meta = [("format", sql.FORMAT), ("version", sql.VERSION), ("generation", "0")]
+            cur.executemany(sql.META_SET, meta)
             meta = dict(cur.execute(sql.META_GET).fetchall())
         if meta.get("format") != sql.FORMAT or meta.get("version") != sql.VERSION:
             raise StoreError(
@@ -152,18 +153,31 @@ class SqliteStore(KnowledgeBase):
         triples: list[Triple],
         new: Collection[str],
     ) -> None:
-        known = self._fetch(cur, sorted(batch_names(entities, triples)))
-        validate_batch(KnownEntities(known), entities, triples, new=new)
+        kinds = self._kinds(cur, sorted(batch_names(entities, triples)))
+        validate_batch(KnownEntities(kinds), entities, triples, new=new)
+        batch = {e.name for e in entities}
+        stored = self._fetch(cur, sorted(batch & set(kinds)))  # what the batch merges into
         final: dict[str, Entity] = {}
         for entity in entities:
-            final[entity.name] = merged(final.get(entity.name) or known.get(entity.name), entity)
+            final[entity.name] = merged(final.get(entity.name) or stored.get(entity.name), entity)
         cur.executemany(sql.UPSERT_ENTITY, [_entity_row(e) for e in final.values()])
-        instance = {n: e.ktype is KnowledgeType.INSTANCE for n, e in (known | final).items()}
+        instance = {n: e.ktype is KnowledgeType.INSTANCE for n, e in (kinds | final).items()}
         rows = [
             (t.head, t.relation, t.tail, instance[t.head], instance[t.tail])
             for t in dict.fromkeys(triples)
         ]
         cur.executemany(sql.INSERT_TRIPLE, rows)
+        if changes_existing(entities, triples, new):
+            cur.execute(sql.GENERATION_BUMP)
+
+    @staticmethod
+    def _kinds(cur: sqlite3.Cursor, names: Sequence[str]) -> dict[str, Entity]:
+        """The stored entities of ``names`` with layer and knowledge type only."""
+        found = {}
+        for chunk in _chunks(names):
+            for name, layer, ktype in cur.execute(sql.kinds(len(chunk)), chunk):
+                found[name] = Entity(name, Layer(layer), KnowledgeType(ktype))
+        return found
 
     @staticmethod
     def _fetch(cur: sqlite3.Cursor, names: Sequence[str]) -> dict[str, Entity]:
@@ -172,6 +186,10 @@ class SqliteStore(KnowledgeBase):
             for row in cur.execute(sql.fetch_entities(len(chunk)), chunk):
                 found[row[0]] = _entity(row)
         return found
+
+    def _generation(self) -> object | None:
+        row = self._one(sql.GENERATION_GET)
+        return None if row is None else row[0]
 
     # --------------------------------------------------------------- entities
     def is_empty(self) -> bool:

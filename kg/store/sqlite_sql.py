@@ -40,6 +40,9 @@ SCHEMA = (
 )
 META_SET = "INSERT OR IGNORE INTO kb_meta (key, value) VALUES (?, ?)"
 META_GET = "SELECT key, value FROM kb_meta"
+#: A token every write that may change stored knowledge replaces (see ``_generation``).
+GENERATION_GET = "SELECT value FROM kb_meta WHERE key = 'generation'"
+GENERATION_BUMP = "UPDATE kb_meta SET value = lower(hex(randomblob(8))) WHERE key = 'generation'"
 TABLES = "SELECT name FROM sqlite_master WHERE type = 'table'"
 
 ENTITY_COLUMNS = "name, layer, ktype, description, properties"
@@ -74,9 +77,9 @@ def fetch_entities(n: int) -> str:
 
 
 @lru_cache(maxsize=64)
-def ktypes(n: int) -> str:
-    """The knowledge types of ``n`` names."""
-    return f"SELECT name, ktype FROM kb_entities WHERE name IN ({_marks(n)})"
+def kinds(n: int) -> str:
+    """The layer and knowledge type of ``n`` names (what validating a write needs of them)."""
+    return f"SELECT name, layer, ktype FROM kb_entities WHERE name IN ({_marks(n)})"
 
 
 @lru_cache(maxsize=256)

@@ -44,6 +44,19 @@ def batch_names(entities: Sequence[object], triples: Sequence[object]) -> set[st
     return names
 
 
+def changes_existing(
+    entities: Sequence[Entity], triples: Sequence[Triple], new: Collection[str]
+) -> bool:
+    """Whether a write may change what is stored, rather than only add new entities.
+
+    A write whose entities are all new and whose triples all start at a new entity (logging
+    an instance) cannot change an existing entity's properties or out-edges, hence no
+    template's action sequence: such writes need no lock and keep cached sequences valid.
+    """
+    fresh = set(new)
+    return any(e.name not in fresh for e in entities) or any(t.head not in fresh for t in triples)
+
+
 def validate_batch(
     kb: EntityLookup,
     entities: Sequence[Entity],

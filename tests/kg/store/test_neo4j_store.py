@@ -20,6 +20,7 @@ from kg.errors import EntityExistsError, StoreError, UnknownEntityError
 from kg.neo4j_server import ConnectionSettings
 from kg.schema import KnowledgeType, Layer
 from kg.store import Entity, KnowledgeBase, MemoryStore, Triple
+from kg.store import neo4j_cypher as cypher
 from kg.store.neo4j import (
     Neo4jAuthError,
     Neo4jConnectionError,
@@ -211,6 +212,21 @@ def test_writes_take_the_namespace_lock_and_clear_drops_it(
         store.add([E("mug.o")], new=["mug.o"])
     store.clear()
     assert locks() == 0 and store.is_empty()
+
+
+@pytest.mark.neo4j
+def test_creating_a_taken_name_is_refused_by_the_constraint(store: Neo4jStore) -> None:
+    """The race a concurrent writer wins between our read and our CREATE is refused too."""
+    store.add([E("mug.o")])
+    create = cypher.create_entities(Layer.OBJECT, KnowledgeType.ONTOLOGY)
+    row = {"name": "mug.o", "description": "", "props": {}}
+
+    def work(tx: object) -> None:
+        tx.run(create, layer="object", ktype="ontology", rows=[row], ns=store.namespace).consume()  # type: ignore[attr-defined]
+
+    with pytest.raises(EntityExistsError, match=r"'mug\.o'"):
+        store._write(work)
+    assert store.stats().entities == 1
 
 
 # ------------------------------------------------------------------ faults
