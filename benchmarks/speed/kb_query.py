@@ -19,8 +19,11 @@ from __future__ import annotations
 
 import gc
 import random
+import shutil
+import tempfile
 import time
 import tracemalloc
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -234,11 +237,34 @@ def neo4j_available() -> tuple[bool, str]:
     return True, ""
 
 
+def _opened(address: str, source: KnowledgeBase, replace: bool = False) -> KnowledgeBase:
+    """The store at ``address`` (:func:`kg.store.open`) holding exactly the source's knowledge."""
+    from kg.store import open as open_store
+
+    store = open_store(address)
+    try:
+        if replace:
+            store.clear()  # type: ignore[attr-defined]
+        store.add(source.entities(), source.triples())
+    except BaseException:
+        store.close()
+        raise
+    return store
+
+
+def _file_backend(source: KnowledgeBase) -> KnowledgeBase:
+    """The source's knowledge in a file store in a temporary folder (removed with the store)."""
+    folder = tempfile.mkdtemp(prefix="skillkg-kb-query-")
+    store = _opened(f"sqlite:///{folder}/kb.sqlite", source)
+    weakref.finalize(store, shutil.rmtree, folder, ignore_errors=True)
+    return store
+
+
 def _neo4j_backend(source: KnowledgeBase) -> KnowledgeBase:
     """The source's knowledge in the Neo4j test server (its own namespace, replaced)."""
-    from kg.store.neo4j import Neo4jStore
+    from kg.store.address import neo4j_address
 
-    return Neo4jStore.from_knowledge_base(source, namespace="bench-kb-query")
+    return _opened(neo4j_address("bench-kb-query"), source, replace=True)
 
 
 def _rdf_backend(source: KnowledgeBase, prepared: bool = True) -> KnowledgeBase:
@@ -248,12 +274,14 @@ def _rdf_backend(source: KnowledgeBase, prepared: bool = True) -> KnowledgeBase:
     return RdfStore.from_knowledge_base(source, prepared=prepared)
 
 
-#: Backends by name: each takes the loaded embedded store and returns a store to query.
-#: ``rdf`` reuses parsed SPARQL queries; ``rdf-text`` parses the query text every time.
+#: Backends by name: each takes the loaded embedded store and returns a store to query, opened
+#: with ``kg.store.open`` (``file``: a SQLite file; ``neo4j``: a namespace of the configured
+#: server). ``rdf`` reuses parsed SPARQL queries; ``rdf-text`` parses the query text every time.
 BACKENDS: dict[str, Callable[[KnowledgeBase], KnowledgeBase]] = {
     "memory": lambda kb: kb,
+    "file": _file_backend,
     "neo4j": _neo4j_backend,
-    "rdf": _rdf_backend,
+    "rdf": lambda kb: _opened("rdf:", kb),
     "rdf-text": lambda kb: _rdf_backend(kb, prepared=False),
 }
 
