@@ -358,3 +358,15 @@ def test_node_with_awkward_name_round_trips(neo4j_driver) -> None:
         database_="neo4j",
     )
     assert records[0]["n"] == 0
+
+
+@pytest.mark.neo4j
+def test_the_server_reads_no_local_files_even_for_writes(neo4j_driver) -> None:
+    """``LOAD CSV`` from file URLs is off on the test server (a read-only session allows it)."""
+    from neo4j.exceptions import ClientError
+
+    with pytest.raises(ClientError, match="allow_csv_import_from_file_urls") as caught:
+        neo4j_driver.execute_query(
+            "LOAD CSV FROM 'file:///etc/passwd' AS line RETURN line LIMIT 1", database_="neo4j"
+        )
+    assert "root:" not in str(caught.value)
