@@ -49,6 +49,7 @@ from kg.store.neo4j_connection import (
     Neo4jConnectionError,
     ReadOnlyError,
 )
+from kg.store.neo4j_cypher import check_namespace
 from kg.store.neo4j_settings import Neo4jSettings, Neo4jSettingsError, load_settings
 from kg.store.neo4j_write import ImportSummary, write_batches
 from kg.store.search import level_hops, level_shortest_path
@@ -66,8 +67,6 @@ __all__ = [
 
 DEFAULT_NAMESPACE = "default"
 DEFAULT_BATCH_SIZE = 2000
-#: The longest namespace name (it is part of every node's index key, with the entity's name).
-MAX_NAMESPACE_LENGTH = 128
 
 
 class Neo4jStore(Neo4jClient, KnowledgeBase):
@@ -377,19 +376,6 @@ class Neo4jStore(Neo4jClient, KnowledgeBase):
             if not self.has_entity(name):
                 raise UnknownEntityError(name) from None
             raise
-
-
-def check_namespace(namespace: object) -> None:
-    """Raise :class:`StoreError` unless ``namespace`` is ``None`` or a usable namespace name."""
-    if namespace is None:
-        return
-    if not isinstance(namespace, str) or not namespace.strip():
-        raise StoreError(f"namespace must be a non-empty string, got {namespace!r}")
-    if len(namespace) > MAX_NAMESPACE_LENGTH:
-        raise StoreError(
-            f"namespace {namespace[:40]!r}... has {len(namespace)} characters; the limit is "
-            f"{MAX_NAMESPACE_LENGTH}"
-        )
 
 
 def _check_query(relation: str | None, direction: str) -> None:

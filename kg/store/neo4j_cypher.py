@@ -38,6 +38,7 @@ from collections.abc import Collection, Iterator, Mapping, Sequence
 from functools import lru_cache
 from typing import Any
 
+from kg.errors import StoreError
 from kg.schema import RELATIONS, KnowledgeType, Layer, check_relation
 from kg.store.base import Entity, Triple
 
@@ -45,6 +46,8 @@ ENTITY_LABEL = "Entity"
 CONSTRAINT_NAME = "skillkg_entity_ns_name"
 NAME_INDEX_NAME = "skillkg_entity_name"
 LOCK_LABEL = "SkillKGNamespace"
+#: The longest namespace name (it is part of every node's index key, with the entity's name).
+MAX_NAMESPACE_LENGTH = 128
 LOCK_CONSTRAINT_NAME = "skillkg_namespace_ns"
 
 #: Node properties the backend uses itself; entity properties of these names are escaped.
@@ -100,6 +103,19 @@ OUT_EDGES_OF = (
     "UNWIND $names AS name MATCH (a:Entity {ns: $ns, name: name}) "
     "RETURN [(a)-[r]->(b) | [r.relation, b.name]] AS edges, name"
 )
+
+
+def check_namespace(namespace: object) -> None:
+    """Raise :class:`StoreError` unless ``namespace`` is ``None`` or a usable namespace name."""
+    if namespace is None:
+        return
+    if not isinstance(namespace, str) or not namespace.strip():
+        raise StoreError(f"namespace must be a non-empty string, got {namespace!r}")
+    if len(namespace) > MAX_NAMESPACE_LENGTH:
+        raise StoreError(
+            f"namespace {namespace[:40]!r}... has {len(namespace)} characters; the limit is "
+            f"{MAX_NAMESPACE_LENGTH}"
+        )
 
 
 def quoted(identifier: str) -> str:

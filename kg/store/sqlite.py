@@ -28,9 +28,8 @@ Example:
 
 from __future__ import annotations
 
-import json
 import sqlite3
-from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -160,7 +159,7 @@ class SqliteStore(KnowledgeBase):
         final: dict[str, Entity] = {}
         for entity in entities:
             final[entity.name] = merged(final.get(entity.name) or stored.get(entity.name), entity)
-        cur.executemany(sql.UPSERT_ENTITY, [_entity_row(e) for e in final.values()])
+        cur.executemany(sql.UPSERT_ENTITY, [sql.entity_row(e) for e in final.values()])
         instance = {n: e.ktype is KnowledgeType.INSTANCE for n, e in (kinds | final).items()}
         rows = [
             (t.head, t.relation, t.tail, instance[t.head], instance[t.tail])
@@ -184,7 +183,7 @@ class SqliteStore(KnowledgeBase):
         found = {}
         for chunk in _chunks(names):
             for row in cur.execute(sql.fetch_entities(len(chunk)), chunk):
-                found[row[0]] = _entity(row)
+                found[row[0]] = sql.entity_of(row)
         return found
 
     def _generation(self) -> object | None:
@@ -205,7 +204,7 @@ class SqliteStore(KnowledgeBase):
         row = self._one(sql.GET_ENTITY, name)
         if row is None:
             raise UnknownEntityError(name)
-        return _entity(row)
+        return sql.entity_of(row)
 
     def entities(
         self, layer: Layer | None = None, ktype: KnowledgeType | None = None
@@ -221,7 +220,7 @@ class SqliteStore(KnowledgeBase):
             params.append(KnowledgeType(ktype).value)
         if conditions:
             query += " WHERE " + " AND ".join(conditions)
-        found = [_entity(row) for row in self._all(query, *params)]
+        found = [sql.entity_of(row) for row in self._all(query, *params)]
         return sorted(found, key=lambda entity: entity.name)
 
     def triples(self, relation: str | None = None) -> list[Triple]:
@@ -395,14 +394,3 @@ class SqliteStore(KnowledgeBase):
 def _chunks(names: Sequence[str]) -> Iterator[Sequence[str]]:
     for start in range(0, len(names), sql.CHUNK):
         yield names[start : start + sql.CHUNK]
-
-
-def _entity_row(entity: Entity) -> tuple[str, str, str, str, str]:
-    properties = json.dumps(dict(entity.properties), ensure_ascii=False, allow_nan=False)
-    return (entity.name, entity.layer.value, entity.ktype.value, entity.description, properties)
-
-
-def _entity(row: Sequence[object]) -> Entity:
-    name, layer, ktype, description, properties = row
-    props: Mapping[str, object] = json.loads(str(properties))
-    return Entity(str(name), Layer(layer), KnowledgeType(ktype), str(description), props)  # type: ignore[arg-type]

@@ -1,4 +1,4 @@
-"""The SQL of the file backend (:mod:`kg.store.sqlite`): the schema and the query texts.
+"""The SQL of the file backend (:mod:`kg.store.sqlite`): schema, query texts, row format.
 
 Two tables hold the knowledge, one row per entity and per triple:
 
@@ -19,7 +19,12 @@ are built from a count of ``?`` placeholders.
 
 from __future__ import annotations
 
+import json
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
+
+from kg.schema import KnowledgeType, Layer
+from kg.store.records import Entity
 
 #: Identifies a knowledge-base file, and the version of its layout.
 FORMAT = "skillkg-gym-kb"
@@ -105,3 +110,16 @@ def edges(n: int, side: str, relation: bool, instances: bool) -> str:
 def out_triples(n: int) -> str:
     """Every triple whose head is one of ``n`` names."""
     return f"SELECT head, relation, tail FROM kb_triples WHERE head IN ({_marks(n)})"
+
+
+def entity_row(entity: Entity) -> tuple[str, str, str, str, str]:
+    """The ``kb_entities`` row of an entity (properties as JSON)."""
+    properties = json.dumps(dict(entity.properties), ensure_ascii=False, allow_nan=False)
+    return (entity.name, entity.layer.value, entity.ktype.value, entity.description, properties)
+
+
+def entity_of(row: Sequence[object]) -> Entity:
+    """The entity of a ``kb_entities`` row (``ENTITY_COLUMNS`` order)."""
+    name, layer, ktype, description, properties = row
+    props: Mapping[str, object] = json.loads(str(properties))
+    return Entity(str(name), Layer(layer), KnowledgeType(ktype), str(description), props)  # type: ignore[arg-type]
