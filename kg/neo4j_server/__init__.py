@@ -1,9 +1,11 @@
 """A Neo4j server for development and tests: Neo4j 5.26 community, embedded, Bolt on loopback.
 
 :func:`start` builds a small Java launcher (Maven; cached) and starts it detached with
-authentication on ``bolt://127.0.0.1:<port>``; :func:`stop` ends it; :func:`status` checks it;
-:func:`connection_settings` tells code and tests where to connect (``SKILLKG_NEO4J_*`` variables,
-else the running server). The command line is :data:`kg.neo4j_server.cli.neo4j_app`
+authentication on ``bolt://127.0.0.1:<port>`` (``LOAD CSV`` from file URLs off), then writes the
+connection file the Neo4j store reads (:mod:`kg.store.neo4j_settings`); :func:`stop` ends it
+and removes that file; :func:`status` checks it; :func:`connection_settings` tells tests and
+tools where to connect (the store's settings, else the running server's state file). The store
+never imports this package. The command line is :data:`kg.neo4j_server.cli.neo4j_app`
 (``skillkg kb neo4j``, or ``python -m kg.neo4j_server``).
 """
 
