@@ -129,7 +129,7 @@ def summarise(
         episodes=episodes,
         warmup=warm[0],
         seconds=round(end[1], 2),
-        episodes_per_s=round(speed, 1),
+        episodes_per_s=round(speed, 1) if speed >= 10 else round(speed, 4),
         rss_start_mb=round(start_rss, 1),
         rss_warm_mb=round(warm[2], 1),
         rss_end_mb=round(end[2], 1),
