@@ -30,7 +30,6 @@ import multiprocessing
 import tempfile
 import time
 from dataclasses import asdict, dataclass, field
-from datetime import datetime
 from pathlib import Path
 from typing import Annotated
 
@@ -241,24 +240,21 @@ def command(
     seed: Annotated[int, typer.Option(help="Seed of the resets and actions.")] = 0,
     out: Annotated[
         Path | None,
-        typer.Option(help="JSON report (a .md beside); default runs/<time>-soak/soak.json."),
+        typer.Option(help="JSON report (a .md beside); default: a new run directory."),
     ] = None,
 ) -> None:
     """Soak the environments: RSS and episodes/s over long runs, with and without logging."""
     from benchmarks.common.cli import fail, names
     from benchmarks.common.report import write_report
+    from benchmarks.common.runs import default_out
 
-    chosen = tuple(names(runs, "--runs"))
-    unknown = sorted(set(chosen) - set(RUNS))
-    if unknown:
-        raise fail(f"--runs: unknown run(s) {', '.join(unknown)}; choose from {', '.join(RUNS)}")
+    chosen = tuple(names(runs, "--runs", RUNS, "run"))
     if not 0.0 <= warmup < 1.0:
         raise fail(f"--warmup must be a share in [0, 1), got {warmup}")
-    out = out or Path("runs") / f"{datetime.now():%Y%m%d-%H%M%S}-soak" / "soak.json"
     report = run_soak(chosen, episodes, physics_episodes, samples, warmup, seed)
     table = markdown(report)
     typer.echo(table)
-    for path in write_report(report, out, markdown=table):
+    for path in write_report(report, default_out(out, "soak", "soak.json"), markdown=table):
         typer.echo(f"wrote {path}")
 
 

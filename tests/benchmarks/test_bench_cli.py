@@ -18,7 +18,7 @@ runner = CliRunner()
 COMMANDS = (
     "alignment", "env-speed", "evaluator-speed", "extraction", "kb-query", "link-prediction",
     "oracle",
-    "physics-speed", "rl", "skill-transfer",
+    "physics-speed", "rl", "skill-transfer", "soak",
 )  # fmt: skip
 
 

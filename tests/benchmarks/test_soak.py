@@ -53,4 +53,4 @@ def test_a_short_soak_through_the_cli(tmp_path: Path) -> None:
     assert "log-file: episodes/s >= 80% of symbolic" in report["goals"]
     assert out.with_suffix(".md").is_file()
     bad = CliRunner().invoke(bench_app, ["soak", "--runs", "symbolic,bogus", "--out", str(out)])
-    assert bad.exit_code == 2 and "unknown run(s) bogus" in bad.output
+    assert bad.exit_code == 2 and "unknown run 'bogus'" in bad.output

@@ -49,7 +49,7 @@ def test_benchmark_report(skillkg_root: Path, tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--backends", "oracle-db"], "unknown backend 'oracle-db'; use memory, neo4j, rdf"),
+        (["--backends", "oracle-db"], "unknown backend 'oracle-db'; use memory, file, neo4j, rdf"),
         (["--kinds", "teleport"], "unknown query kind 'teleport'; use path, reach"),
         (["--depths", "0-2"], "depths must be positive integers"),
         (["--depths", "one"], "--depths"),
