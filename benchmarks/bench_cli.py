@@ -16,6 +16,7 @@ from benchmarks import (
     extraction,
     link_prediction,
     link_prediction_budget,
+    soak,
 )
 from benchmarks.rl import cli as rl_cli
 from benchmarks.skill_transfer import cli as skill_transfer_cli
@@ -36,3 +37,4 @@ bench_app.command("skill-transfer")(skill_transfer_cli.command)
 bench_app.command("extraction")(extraction.command)
 bench_app.command("link-prediction")(link_prediction.command)
 bench_app.command("link-prediction-budget")(link_prediction_budget.command)
+bench_app.command("soak")(soak.command)

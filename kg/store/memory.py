@@ -1,15 +1,18 @@
 """The embedded, in-process knowledge-base backend (the default: no server needed).
 
-Adjacency is kept as ``name -> relation -> sorted list of neighbours`` in both directions, so
-that a neighbour lookup is two dictionary look-ups and a path query of depth ``d`` is ``d``
-rounds of look-ups over the frontier.
+Adjacency is kept as ``name -> relation -> list of neighbours`` in both directions, so that a
+neighbour lookup is two dictionary look-ups and a path query of depth ``d`` is ``d`` rounds of
+look-ups over the frontier. Neighbours that are instances (logged executions) are kept apart
+from the others, in lists appended to in O(1): an ontology node such as ``pour.a`` gains an
+edge from every logged action, and a walk that leaves the instance layer out
+(``k_hop(..., instances=False)``) never touches them. The other lists stay sorted.
 """
 
 from __future__ import annotations
 
 import bisect
 from collections import Counter, deque
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 
 from kg.errors import StoreError, UnknownEntityError
 from kg.schema import KnowledgeType, Layer, check_relation
@@ -22,9 +25,9 @@ from kg.store.base import (
     Triple,
     check_direction,
     merged,
-    validate_batch,
 )
 from kg.store.search import bfs_hops, unwind_path
+from kg.store.validate import changes_existing, validate_batch
 
 _Adjacency = dict[str, dict[str, list[str]]]
 
@@ -43,25 +46,51 @@ class MemoryStore(KnowledgeBase):
 
     def __init__(self) -> None:
         self._entities: dict[str, Entity] = {}
-        self._out: _Adjacency = {}
+        self._out: _Adjacency = {}  # neighbours that are not instances (sorted lists)
         self._in: _Adjacency = {}
+        self._out_i: _Adjacency = {}  # neighbours that are instances (in insertion order)
+        self._in_i: _Adjacency = {}
         self._triples: set[Triple] = set()
         self._relation_counts: Counter[str] = Counter()
+        self._version = 0  # bumped by every write that may change stored knowledge
 
     # ----------------------------------------------------------------- writes
-    def add(self, entities: Iterable[Entity] = (), triples: Iterable[Triple] = ()) -> None:
+    def add(
+        self,
+        entities: Iterable[Entity] = (),
+        triples: Iterable[Triple] = (),
+        *,
+        new: Collection[str] = (),
+    ) -> None:
         """Add entities and triples in one all-or-nothing write (see the interface)."""
         entities, triples = list(entities), list(triples)
-        validate_batch(self, entities, triples)
+        validate_batch(self, entities, triples, new=new)
+        if changes_existing(entities, triples, new):
+            self._version += 1
         for entity in entities:
             self._entities[entity.name] = merged(self._entities.get(entity.name), entity)
+        stored, counts, kinds = self._triples, self._relation_counts, self._entities
         for triple in triples:
-            if triple in self._triples:
+            if triple in stored:
                 continue
-            self._triples.add(triple)
-            self._relation_counts[triple.relation] += 1
-            _insert(self._out, triple.head, triple.relation, triple.tail)
-            _insert(self._in, triple.tail, triple.relation, triple.head)
+            stored.add(triple)
+            head, relation, tail = triple
+            counts[relation] += 1
+            if kinds[tail].ktype is KnowledgeType.INSTANCE:
+                _append(self._out_i, head, relation, tail)
+            else:
+                _insert(self._out, head, relation, tail)
+            if kinds[head].ktype is KnowledgeType.INSTANCE:
+                _append(self._in_i, tail, relation, head)
+            else:
+                _insert(self._in, tail, relation, head)
+
+    def is_empty(self) -> bool:
+        """Whether the store holds no entity."""
+        return not self._entities
+
+    def _generation(self) -> object | None:
+        return self._version
 
     # --------------------------------------------------------------- entities
     def has_entity(self, name: str) -> bool:
@@ -115,20 +144,20 @@ class MemoryStore(KnowledgeBase):
         if relation is not None:
             check_relation(relation)
         found: set[str] = set()
-        if direction in ("out", "both"):
-            found.update(_lookup(self._out, name, relation))
-        if direction in ("in", "both"):
-            found.update(_lookup(self._in, name, relation))
+        for adjacency in self._maps(direction, instances=True):
+            found.update(_lookup(adjacency, name, relation))
         return sorted(found)
 
     def out_edges(self, name: str) -> list[tuple[str, str]]:
         """Return ``(relation, tail)`` pairs of the edges leaving ``name``, sorted."""
         if name not in self._entities:
             raise UnknownEntityError(name)
-        by_relation = self._out.get(name, {})
-        return [
-            (relation, tail) for relation in sorted(by_relation) for tail in by_relation[relation]
-        ]
+        return sorted(
+            (relation, tail)
+            for adjacency in (self._out, self._out_i)
+            for relation, tails in adjacency.get(name, {}).items()
+            for tail in tails
+        )
 
     def follow(self, name: str, relations: Sequence[str]) -> list[str]:
         """Return the entities reached from ``name`` along a relation path (out-edges), sorted.
@@ -149,23 +178,27 @@ class MemoryStore(KnowledgeBase):
             following: set[str] = set()
             for node in frontier:
                 following.update(self._out.get(node, {}).get(relation, ()))
+                following.update(self._out_i.get(node, {}).get(relation, ()))
             frontier = following
             if not frontier:
                 break
         return sorted(frontier)
 
-    def k_hop(self, name: str, k: int, direction: Direction = "both") -> Subgraph:
+    def k_hop(
+        self, name: str, k: int, direction: Direction = "both", instances: bool = True
+    ) -> Subgraph:
         """Return the entities within ``k`` hops of ``name`` and the triples among them."""
         if name not in self._entities:
             raise UnknownEntityError(name)
         check_direction(direction)
         if k < 0:
             raise StoreError(f"k must be >= 0, got {k}")
-        hops = bfs_hops(name, k, lambda node: self._adjacent(node, direction))
+        hops = bfs_hops(name, k, lambda node: self._adjacent(node, direction, instances))
         triples = [
             Triple(head, relation, tail)
             for head in hops
-            for relation, tails in self._out.get(head, {}).items()
+            for adjacency in (self._out, self._out_i)
+            for relation, tails in adjacency.get(head, {}).items()
             for tail in tails
             if tail in hops
         ]
@@ -197,13 +230,20 @@ class MemoryStore(KnowledgeBase):
         return None
 
     # ---------------------------------------------------------------- helpers
-    def _adjacent(self, name: str, direction: Direction) -> Iterable[str]:
+    def _maps(self, direction: Direction, instances: bool) -> Iterator[_Adjacency]:
         if direction in ("out", "both"):
-            for tails in self._out.get(name, {}).values():
-                yield from tails
+            yield self._out
+            if instances:
+                yield self._out_i
         if direction in ("in", "both"):
-            for heads in self._in.get(name, {}).values():
-                yield from heads
+            yield self._in
+            if instances:
+                yield self._in_i
+
+    def _adjacent(self, name: str, direction: Direction, instances: bool = True) -> Iterable[str]:
+        for adjacency in self._maps(direction, instances):
+            for others in adjacency.get(name, {}).values():
+                yield from others
 
     def _sorted_adjacent(self, name: str, direction: Direction) -> list[str]:
         return sorted(set(self._adjacent(name, direction)))
@@ -212,6 +252,17 @@ class MemoryStore(KnowledgeBase):
 def _insert(adjacency: _Adjacency, node: str, relation: str, other: str) -> None:
     bucket = adjacency.setdefault(node, {}).setdefault(relation, [])
     bisect.insort(bucket, other)
+
+
+def _append(adjacency: _Adjacency, node: str, relation: str, other: str) -> None:
+    by_relation = adjacency.get(node)
+    if by_relation is None:
+        by_relation = adjacency[node] = {}
+    bucket = by_relation.get(relation)
+    if bucket is None:
+        by_relation[relation] = [other]
+    else:
+        bucket.append(other)
 
 
 def _lookup(adjacency: _Adjacency, node: str, relation: str | None) -> Iterable[str]:

@@ -18,7 +18,7 @@ runner = CliRunner()
 COMMANDS = (
     "alignment", "env-speed", "evaluator-speed", "extraction", "kb-query", "link-prediction",
     "link-prediction-budget", "oracle",
-    "physics-speed", "rl", "skill-transfer",
+    "physics-speed", "rl", "skill-transfer", "soak",
 )  # fmt: skip
 
 
