@@ -85,17 +85,42 @@ def load_catalogue(path: str | Path | None = None, check_execution: bool = True)
         The validated catalogue.
 
     Raises:
-        DataNotFoundError: If the file does not exist.
-        DataFormatError: If it is malformed (TOML syntax, a missing or mistyped field, an
+        DataNotFoundError: If the file does not exist or is a directory.
+        DataFormatError: If it is malformed (not UTF-8, TOML syntax, a missing or mistyped field, an
             unknown reference, a duplicate name, a template no rule covers, ...).
     """
     path = Path(path) if path is not None else default_path()
-    if not path.is_file():
+    return parse_catalogue(read_text(path), path, check_execution)
+
+
+def read_text(path: Path) -> str:
+    """The text of catalogue file ``path``.
+
+    Raises:
+        DataNotFoundError: If ``path`` does not exist or is a directory (the message lists
+            the directory's TOML files).
+        DataFormatError: If the file is not UTF-8 text (naming the line and byte).
+    """
+    hint = f"pass the path of a TOML file such as the packaged {default_path()}"
+    if path.is_dir():
+        found = sorted(p.name for p in path.glob("*.toml"))
+        inside = f" (it holds {', '.join(found)})" if found else " (it holds no .toml file)"
         raise DataNotFoundError(
-            f"make-drink catalogue {path} does not exist; pass the path of a TOML file such "
-            f"as the packaged {default_path()}"
+            f"make-drink catalogue {path} is a directory, not a catalogue file{inside}; {hint}"
         )
-    return parse_catalogue(path.read_text(encoding="utf-8"), path, check_execution)
+    if not path.is_file():
+        raise DataNotFoundError(f"make-drink catalogue {path} does not exist; {hint}")
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8-sig")  # a byte-order mark is tolerated
+    except UnicodeDecodeError as error:
+        line = data[: error.start].count(b"\n") + 1
+        raise DataFormatError(
+            path,
+            f"not UTF-8 text: byte 0x{data[error.start]:02x} at offset {error.start} cannot be "
+            "decoded; save the catalogue as UTF-8",
+            line=line,
+        ) from None
 
 
 def parse_catalogue(text: str, path: str | Path, check_execution: bool = True) -> Catalogue:
