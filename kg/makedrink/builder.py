@@ -3,7 +3,8 @@
 What goes where (paper, sections 3 and 6.2):
 
 * **ontology**: affordances, categories, forms, packagings, materials, beverages (with their
-  physical properties and ``category``/``form``/``packaging``/``material`` edges), objects,
+  physical properties and ``category``/``form``/``packaging``/``material`` edges, less those
+  its ``not_in_graph`` lists), objects,
   agents, scene (with ``on``/``in``), action concepts (roles, allowed complements and symbolic
   pre/postconditions as properties), skills (their step patterns as a property, ``subject`` and
   ``contain`` edges to the action concepts they use) and task types;
@@ -33,7 +34,7 @@ from typing import Literal
 
 from kg.errors import StoreError
 from kg.makedrink.catalogue import load_catalogue
-from kg.makedrink.model import Catalogue, Concept, StaticEntity, Template
+from kg.makedrink.model import GRAPH_ATTRIBUTES, Catalogue, Concept, StaticEntity, Template
 from kg.makedrink.rules import Plan, goal, plan_template
 from kg.schema import KnowledgeType, Layer
 from kg.store.base import Entity, KnowledgeBase, PropertyValue, Triple
@@ -111,8 +112,9 @@ def _ontology(graph: _Graph, cat: Catalogue) -> None:
             **bev.properties,
         }
         graph.entity(bev.name, Layer.OBJECT, _ONTOLOGY, bev.description or bev.label, props)
-        for relation in ("category", "form", "packaging", "material"):
-            graph.edge(bev.name, relation, f"{getattr(bev, relation)}.o")
+        for relation in GRAPH_ATTRIBUTES:
+            if relation not in bev.not_in_graph:
+                graph.edge(bev.name, relation, f"{getattr(bev, relation)}.o")
     for action in cat.actions.values():
         props = {
             "subject_role": action.subject_role,

@@ -24,7 +24,14 @@ from typing import Any
 from kg.errors import DataFormatError, DataNotFoundError
 from kg.makedrink import dynamic, rules
 from kg.makedrink.fields import Entry, Source, check_key, entries
-from kg.makedrink.model import Beverage, Catalogue, Concept, Form, StaticEntity
+from kg.makedrink.model import (
+    GRAPH_ATTRIBUTES,
+    Beverage,
+    Catalogue,
+    Concept,
+    Form,
+    StaticEntity,
+)
 from kg.makedrink.placeholders import fill, is_beverage_placeholder, placeholders_in
 from kg.makedrink.predicates import Literal, PredicateError, parse_literal
 from kg.schema import RELATIONS
@@ -65,6 +72,7 @@ _BEVERAGE_FIELDS = (
     "shape",
     "colour",
     "properties",
+    "not_in_graph",
 )
 
 
@@ -330,7 +338,15 @@ def _beverage(ctx: Context, e: Entry) -> Beverage:
         colour=e.colour("colour"),
         description=e.text("description", ""),
         properties=e.properties(),
+        not_in_graph=_not_in_graph(e),
     )
+
+
+def _not_in_graph(e: Entry) -> tuple[str, ...]:
+    values = e.choices("not_in_graph", GRAPH_ATTRIBUTES, "attribute edge", ())
+    if len(set(values)) != len(values):
+        e.fail("not_in_graph", f"list each attribute once, got {list(values)}")
+    return values
 
 
 def _initial_facts(ctx: Context) -> tuple[str, ...]:

@@ -16,6 +16,8 @@ from kg.store.base import PropertyValue
 #: Fields of a beverage a rule's ``when`` may test.
 CONDITION_FIELDS: tuple[str, ...] = ("beverage", "category", "form", "packaging", "material")
 ROLES: tuple[str, ...] = ("prior", "test")
+#: A beverage's attributes that the knowledge graph holds as edges (``coffee_a.o form granules.o``).
+GRAPH_ATTRIBUTES: tuple[str, ...] = ("category", "form", "packaging", "material")
 
 
 @dataclass(frozen=True)
@@ -88,7 +90,9 @@ class Beverage:
 
     ``category``, ``form``, ``packaging`` and ``material`` are keys of those sections; ``size``
     is the package's (x, y, z) in m, ``mass`` in kg, ``shape`` ``cylinder`` or ``box`` and
-    ``colour`` RGBA in [0, 1].
+    ``colour`` RGBA in [0, 1]. ``not_in_graph`` lists the attribute edges (of
+    :data:`GRAPH_ATTRIBUTES`) the knowledge graph leaves out: the rules, the ground truth and
+    the simulation still use every attribute.
     """
 
     key: str
@@ -103,6 +107,7 @@ class Beverage:
     colour: tuple[float, float, float, float]
     description: str = ""
     properties: Mapping[str, PropertyValue] = field(default_factory=dict)
+    not_in_graph: tuple[str, ...] = ()
 
     @property
     def name(self) -> str:
