@@ -7,6 +7,7 @@ Example:
     $ skillkg data fetch
     $ skillkg data stats --variant split
     $ skillkg data split --seed 0 --out runs/splits/clean-seed0
+    $ skillkg data novel-catalogue --seed 0 --beverages 10 --level distractors --out x.toml
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from kg.datasets.fetch import DEFAULT_URL, fetch_skillkg
 from kg.datasets.skillkg import VARIANTS, load_skillkg
 from kg.datasets.split import make_clean_split, write_split
 from kg.errors import KGError
+from kg.makedrink.cli import command as novel_catalogue_command
 
 T = TypeVar("T")
 
@@ -92,3 +94,6 @@ def split(
     counts, manifest = _run(build)
     typer.echo(" ".join(f"{name}={count}" for name, count in counts.items()))
     typer.echo(f"manifest: {manifest}")
+
+
+data_app.command("novel-catalogue")(novel_catalogue_command)

@@ -101,23 +101,26 @@ def load_catalogue(path: str | Path | None = None, check_execution: bool = True)
     return parse_catalogue(read_text(path), path, check_execution)
 
 
-def read_text(path: Path) -> str:
-    """The text of catalogue file ``path``.
+def read_text(path: Path, what: str = "make-drink catalogue", example: Path | None = None) -> str:
+    """The text of the TOML file ``path`` (a catalogue, or ``what`` else).
+
+    Args:
+        path: The file.
+        what: What it is, for messages.
+        example: The packaged file of that kind, named in messages (the catalogue's default).
 
     Raises:
         DataNotFoundError: If ``path`` does not exist or is a directory (the message lists
             the directory's TOML files).
         DataFormatError: If the file is not UTF-8 text (naming the line and byte).
     """
-    hint = f"pass the path of a TOML file such as the packaged {default_path()}"
+    hint = f"pass the path of a TOML file such as the packaged {example or default_path()}"
     if path.is_dir():
         found = sorted(p.name for p in path.glob("*.toml"))
         inside = f" (it holds {', '.join(found)})" if found else " (it holds no .toml file)"
-        raise DataNotFoundError(
-            f"make-drink catalogue {path} is a directory, not a catalogue file{inside}; {hint}"
-        )
+        raise DataNotFoundError(f"{what} {path} is a directory, not a file{inside}; {hint}")
     if not path.is_file():
-        raise DataNotFoundError(f"make-drink catalogue {path} does not exist; {hint}")
+        raise DataNotFoundError(f"{what} {path} does not exist; {hint}")
     data = path.read_bytes()
     try:
         return data.decode("utf-8-sig")  # a byte-order mark is tolerated
@@ -126,7 +129,7 @@ def read_text(path: Path) -> str:
         raise DataFormatError(
             path,
             f"not UTF-8 text: byte 0x{data[error.start]:02x} at offset {error.start} cannot be "
-            "decoded; save the catalogue as UTF-8",
+            f"decoded; save the {what} as UTF-8",
             line=line,
         ) from None
 

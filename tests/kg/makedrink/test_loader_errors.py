@@ -19,7 +19,10 @@ def test_non_utf8_catalogue_names_file_and_line(tmp_path: Path, toml_text: str) 
         load_catalogue(path)
     message = str(info.value)
     assert str(path) in message
-    assert "not UTF-8 text: byte 0xe9" in message and "save the catalogue as UTF-8" in message
+    assert (
+        "not UTF-8 text: byte 0xe9" in message
+        and "save the make-drink catalogue as UTF-8" in message
+    )
     line = next(i for i, row in enumerate(text.splitlines(), 1) if "café" in row)
     assert info.value.line == line
 
@@ -31,7 +34,7 @@ def test_byte_order_mark_is_tolerated(tmp_path: Path, toml_text: str) -> None:
 
 
 def test_directory_is_reported_as_a_directory(tmp_path: Path, toml_text: str) -> None:
-    with pytest.raises(DataNotFoundError, match="is a directory, not a catalogue file") as info:
+    with pytest.raises(DataNotFoundError, match=r"catalogue .* is a directory, not a file") as info:
         load_catalogue(tmp_path)
     assert "does not exist" not in str(info.value)
     assert "it holds no .toml file" in str(info.value)
