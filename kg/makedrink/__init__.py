@@ -4,6 +4,9 @@ The knowledge is data (``data/make_drink.toml``, which a user can copy and exten
 :func:`load_catalogue` validates it, :func:`ground_truth` derives a template's action sequence
 from the rules, :func:`build_make_drink_kb` writes it into a knowledge base and
 :func:`oracle_bound` measures how many test templates some prior can solve by transfer.
+:func:`kg.makedrink.novel.generate_novel` makes catalogues of new beverages for the same priors
+at four difficulty levels (``skillkg data novel-catalogue``); twenty are committed in
+``data/novel``.
 """
 
 from kg.makedrink.builder import build_make_drink_kb, make_drink_graph

@@ -34,6 +34,7 @@ from kg.makedrink.model import (
 )
 from kg.makedrink.placeholders import fill, is_beverage_placeholder, placeholders_in
 from kg.makedrink.predicates import Literal, PredicateError, parse_literal
+from kg.makedrink.rule_checks import check_rules
 from kg.schema import RELATIONS
 
 #: Top-level sections and the suffix of the entities each defines (``None``: no entities).
@@ -152,6 +153,7 @@ def parse_catalogue(text: str, path: str | Path, check_execution: bool = True) -
     context = Context(source, data)
     catalogue = Catalogue(path=source.path, **_static_layers(context), **dynamic.parse(context))
     try:
+        check_rules(catalogue)
         rules.check_catalogue(catalogue, check_execution=check_execution)
     except rules.RuleError as error:
         raise source.error(error.entry, error.message, error.field) from None

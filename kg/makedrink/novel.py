@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import tomllib
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -42,11 +43,14 @@ from kg.makedrink.catalogue import default_path, load_catalogue, parse_catalogue
 from kg.makedrink.model import GRAPH_ATTRIBUTES, Catalogue
 from kg.makedrink.novel_draw import Draft, Drawer, finish
 from kg.makedrink.oracle import oracle_bound
-from kg.makedrink.physical import LimitError, check_packaging, limits_of
 from kg.makedrink.toml_writer import dumps
-from kg.makedrink.vocabulary import Vocabulary, load_vocabulary
+from kg.makedrink.vocabulary import Vocabulary, check_vocabulary, load_vocabulary
 
 LEVELS: tuple[str, ...] = ("recombined", "distractors", "text-only", "partial")
+#: Seeds of the committed evaluation catalogues (``data/novel/<level>-<seed>.toml``); training
+#: catalogues (of RL baselines, of selection on generated data) must use other seeds.
+EVALUATION_SEEDS: tuple[int, ...] = (0, 1, 2, 3, 4)
+EVALUATION_BEVERAGES = 10  # new beverages per committed catalogue (25-27 tests)
 TEXT_ONLY_EDGES: tuple[str, ...] = ("form", "packaging")
 
 
@@ -74,6 +78,23 @@ class NovelCatalogue:
     tests: tuple[str, ...]
 
 
+def novel_dir() -> Path:
+    """The folder of the committed novel catalogues, ``kg/makedrink/data/novel``."""
+    return Path(str(resources.files("kg.makedrink").joinpath("data/novel")))
+
+
+def committed_catalogues(level: str | None = None) -> list[Path]:
+    """The committed evaluation catalogues (of one level, if given), by level then seed.
+
+    Raises:
+        NovelCatalogueError: For an unknown level.
+    """
+    if level is not None and level not in LEVELS:
+        raise NovelCatalogueError(f"unknown level {level!r}; choose one of {', '.join(LEVELS)}")
+    levels = [level] if level else list(LEVELS)
+    return [novel_dir() / f"{lv}-{seed}.toml" for lv in levels for seed in EVALUATION_SEEDS]
+
+
 def require_priors(catalogue: Catalogue) -> None:
     """Fail unless every task type has at least one prior template.
 
@@ -99,51 +120,6 @@ def _categories(vocabulary: Vocabulary, base: Catalogue, level: str) -> list[str
         return list(vocabulary.categories)
     decoys = {base.beverages[b].category for t in base.priors() for b in t.beverages}
     return [c for c in vocabulary.categories if c in decoys]
-
-
-def check_vocabulary(vocabulary: Vocabulary, base: Catalogue) -> None:
-    """Fail if the vocabulary does not fit the base catalogue or its physical limits.
-
-    Raises:
-        DataFormatError: Naming the vocabulary entry and field.
-        NovelCatalogueError: If the base lacks a physical limit.
-    """
-    try:
-        limits = limits_of(base)
-    except LimitError as error:
-        raise NovelCatalogueError(str(error)) from None
-    for key in vocabulary.forms:
-        if key not in base.forms:
-            known = ", ".join(base.forms)
-            raise vocabulary.error(
-                f"forms.{key}", f"the base catalogue has no form {key!r}: {known}"
-            )
-    for key, material in vocabulary.materials.items():
-        if key not in base.materials and material.label is None:
-            raise vocabulary.error(f"materials.{key}", "a new material needs a label", "label")
-    for key, spec in vocabulary.categories.items():
-        if key not in base.categories and spec.label is None:
-            raise vocabulary.error(f"categories.{key}", "a new category needs a label", "label")
-        _known(vocabulary, f"categories.{key}", "forms", spec.forms, vocabulary.forms)
-    for key, spec in vocabulary.packagings.items():
-        entry = f"packagings.{key}"
-        new = key not in base.packagings
-        if new and (spec.catalogue is None or spec.handled_like not in base.packagings):
-            raise vocabulary.error(
-                entry,
-                "a packaging the base catalogue lacks needs `catalogue` (its [packagings] "
-                "entry) and `handled_like` (a base packaging whose rules it shares)",
-            )
-        _known(vocabulary, entry, "forms", spec.forms, vocabulary.forms)
-        _known(vocabulary, entry, "walls", spec.walls, vocabulary.materials)
-        check_packaging(vocabulary, spec, limits)
-
-
-def _known(vocabulary: Vocabulary, entry: str, field: str, values, known) -> None:
-    for value in values:
-        if value not in known:
-            message = f"unknown {field[:-1]} {value!r}; the vocabulary defines {', '.join(known)}"
-            raise vocabulary.error(entry, message, field)
 
 
 def _extend_rules(node: Any, like: str, new: str) -> None:
@@ -351,11 +327,15 @@ def _name(path: str | Path | None) -> str | None:
 
 
 __all__ = [
+    "EVALUATION_BEVERAGES",
+    "EVALUATION_SEEDS",
     "LEVELS",
     "NovelCatalogue",
     "NovelCatalogueError",
     "capacity",
     "check_vocabulary",
+    "committed_catalogues",
     "generate_novel",
+    "novel_dir",
     "require_priors",
 ]

@@ -19,17 +19,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from kg.errors import KGError
 from kg.makedrink.model import Catalogue
-from kg.makedrink.vocabulary import PackagingSpec, Vocabulary
+
+if TYPE_CHECKING:
+    from kg.makedrink.vocabulary import PackagingSpec, Vocabulary
 
 SIZE_STEP = 0.001  # m, generated extents are whole millimetres
 MASS_STEP = 0.001  # kg, generated masses are whole grams
 
 
-class LimitError(ValueError):
+class LimitError(KGError, ValueError):
     """A base catalogue that does not state a physical limit the generator needs."""
 
 

@@ -21,6 +21,7 @@ from typing import Any
 from kg.errors import DataFormatError
 from kg.makedrink.catalogue import SHAPES, read_text
 from kg.makedrink.fields import Entry, Source
+from kg.makedrink.model import Catalogue
 
 #: The size ranges a packaging of each shape gives (extents x, y, z follow from them).
 SHAPE_AXES: dict[str, tuple[str, ...]] = {
@@ -273,3 +274,47 @@ def _category(e: Entry, key: str) -> CategorySpec:
         label=e.text("label") if "label" in e.table else None,
         description=e.text("description", ""),
     )
+
+
+def check_vocabulary(vocabulary: Vocabulary, base: Catalogue) -> None:
+    """Fail if the vocabulary does not fit the base catalogue or its physical limits.
+
+    Raises:
+        DataFormatError: Naming the vocabulary entry and field.
+        LimitError: If the base catalogue lacks a physical limit.
+    """
+    from kg.makedrink.physical import check_packaging, limits_of
+
+    limits = limits_of(base)
+    for key in vocabulary.forms:
+        if key not in base.forms:
+            known = ", ".join(base.forms)
+            raise vocabulary.error(
+                f"forms.{key}", f"the base catalogue has no form {key!r}: {known}"
+            )
+    for key, material in vocabulary.materials.items():
+        if key not in base.materials and material.label is None:
+            raise vocabulary.error(f"materials.{key}", "a new material needs a label", "label")
+    for key, spec in vocabulary.categories.items():
+        if key not in base.categories and spec.label is None:
+            raise vocabulary.error(f"categories.{key}", "a new category needs a label", "label")
+        _known(vocabulary, f"categories.{key}", "forms", spec.forms, vocabulary.forms)
+    for key, spec in vocabulary.packagings.items():
+        entry = f"packagings.{key}"
+        new = key not in base.packagings
+        if new and (spec.catalogue is None or spec.handled_like not in base.packagings):
+            raise vocabulary.error(
+                entry,
+                "a packaging the base catalogue lacks needs `catalogue` (its [packagings] "
+                "entry) and `handled_like` (a base packaging whose rules it shares)",
+            )
+        _known(vocabulary, entry, "forms", spec.forms, vocabulary.forms)
+        _known(vocabulary, entry, "walls", spec.walls, vocabulary.materials)
+        check_packaging(vocabulary, spec, limits)
+
+
+def _known(vocabulary: Vocabulary, entry: str, field: str, values, known) -> None:
+    for value in values:
+        if value not in known:
+            message = f"unknown {field[:-1]} {value!r}; the vocabulary defines {', '.join(known)}"
+            raise vocabulary.error(entry, message, field)

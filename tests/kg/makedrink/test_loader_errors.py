@@ -8,7 +8,7 @@ import pytest
 
 from kg.errors import DataFormatError, DataNotFoundError
 from kg.makedrink import load_catalogue
-from kg.makedrink.rules import shadowed_rules
+from kg.makedrink.rule_checks import shadowed_rules
 
 
 def test_non_utf8_catalogue_names_file_and_line(tmp_path: Path, toml_text: str) -> None:
