@@ -40,7 +40,7 @@ import numpy as np
 
 from kg.errors import KGError
 from kg.makedrink.catalogue import default_path, load_catalogue, parse_catalogue, read_text
-from kg.makedrink.model import GRAPH_ATTRIBUTES, Catalogue
+from kg.makedrink.model import GRAPH_ATTRIBUTES, Beverage, Catalogue
 from kg.makedrink.novel_draw import Draft, Drawer, finish
 from kg.makedrink.oracle import oracle_bound
 from kg.makedrink.toml_writer import dumps
@@ -160,7 +160,7 @@ def _working_data(base_data: dict[str, Any], base: Catalogue, vocabulary: Vocabu
     return data
 
 
-def _bev_table(bev) -> dict[str, Any]:
+def _bev_table(bev: Beverage) -> dict[str, Any]:
     table: dict[str, Any] = {
         "label": bev.label,
         "description": bev.description,
@@ -178,7 +178,9 @@ def _bev_table(bev) -> dict[str, Any]:
     return table
 
 
-def _hidden(level: str, drafts: list[Draft], vocabulary: Vocabulary, rng) -> list[tuple]:
+def _hidden(
+    level: str, drafts: list[Draft], vocabulary: Vocabulary, rng: np.random.Generator
+) -> list[tuple[str, ...]]:
     """Per draft, the attribute edges the graph leaves out at ``level``."""
     hidden: list[tuple[str, ...]] = [() for _ in drafts]
     if level == "text-only":
@@ -194,7 +196,7 @@ def _hidden(level: str, drafts: list[Draft], vocabulary: Vocabulary, rng) -> lis
     return hidden
 
 
-def _used_only(data: dict[str, Any], base: Catalogue, beverages: list) -> None:
+def _used_only(data: dict[str, Any], base: Catalogue, beverages: list[Beverage]) -> None:
     """Drop the vocabulary's new categories and materials no beverage uses."""
     for section, field in (("categories", "category"), ("materials", "material")):
         used = {getattr(b, field) for b in beverages}
@@ -274,7 +276,19 @@ def generate_novel(
     return _assemble(data, base, working, vocab, new, drafts, level, seed, catalogue, vocabulary)
 
 
-def _assemble(data, base, working, vocab, new, drafts, level, seed, catalogue, vocabulary):
+def _assemble(
+    data: dict[str, Any],
+    base: Catalogue,
+    working: Catalogue,
+    vocab: Vocabulary,
+    new: list[Beverage],
+    drafts: list[Draft],
+    level: str,
+    seed: int,
+    catalogue: str | Path | None,
+    vocabulary: str | Path | None,
+) -> NovelCatalogue:
+    """Check the new names, write the catalogue's TOML and validate it."""
     base_labels = {b.label for b in base.beverages.values()}
     for bev in new:
         if bev.key in base.beverages or bev.label in base_labels:

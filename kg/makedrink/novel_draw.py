@@ -20,6 +20,7 @@ from kg.makedrink.rules import NoRuleError, plan_for, template_name
 from kg.makedrink.vocabulary import Vocabulary
 
 RGBA = tuple[float, float, float, float]
+_PROBE_COLOUR: RGBA = (0.0, 0.0, 0.0, 1.0)  # of the stand-in beverages that score a decoy
 
 
 @dataclass(frozen=True)
@@ -175,7 +176,9 @@ class Drawer:
                     continue
                 if not self.free_varieties(decoy.category):
                     continue
-                probe = self.candidate(decoy.category, "probe", packaging, form, walls[0], RGBA_0)
+                probe = self.candidate(
+                    decoy.category, "probe", packaging, form, walls[0], _PROBE_COLOUR
+                )
                 tests = self.tests_of(probe)
                 if tests is not None and self.misled(probe, tests) > 0:
                     options.append(decoy)
@@ -190,9 +193,6 @@ class Drawer:
             if tests is not None:
                 return self._accept(Draft(beverage, variety, tests, decoy.key))
         return None
-
-
-RGBA_0: RGBA = (0.0, 0.0, 0.0, 1.0)
 
 
 def label_of(
