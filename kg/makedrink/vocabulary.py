@@ -12,7 +12,7 @@ from __future__ import annotations
 import hashlib
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -22,6 +22,7 @@ from kg.errors import DataFormatError
 from kg.makedrink.catalogue import SHAPES, read_text
 from kg.makedrink.fields import Entry, Source
 from kg.makedrink.model import Catalogue
+from kg.makedrink.physical import check_packaging, limits_of
 
 #: The size ranges a packaging of each shape gives (extents x, y, z follow from them).
 SHAPE_AXES: dict[str, tuple[str, ...]] = {
@@ -283,8 +284,6 @@ def check_vocabulary(vocabulary: Vocabulary, base: Catalogue) -> None:
         DataFormatError: Naming the vocabulary entry and field.
         LimitError: If the base catalogue lacks a physical limit.
     """
-    from kg.makedrink.physical import check_packaging, limits_of
-
     limits = limits_of(base)
     for key in vocabulary.forms:
         if key not in base.forms:
@@ -298,7 +297,7 @@ def check_vocabulary(vocabulary: Vocabulary, base: Catalogue) -> None:
     for key, spec in vocabulary.categories.items():
         if key not in base.categories and spec.label is None:
             raise vocabulary.error(f"categories.{key}", "a new category needs a label", "label")
-        _known(vocabulary, f"categories.{key}", "forms", spec.forms, vocabulary.forms)
+        _known(vocabulary, f"categories.{key}", "forms", spec.forms, vocabulary.forms, "form")
     for key, spec in vocabulary.packagings.items():
         entry = f"packagings.{key}"
         new = key not in base.packagings
@@ -308,13 +307,20 @@ def check_vocabulary(vocabulary: Vocabulary, base: Catalogue) -> None:
                 "a packaging the base catalogue lacks needs `catalogue` (its [packagings] "
                 "entry) and `handled_like` (a base packaging whose rules it shares)",
             )
-        _known(vocabulary, entry, "forms", spec.forms, vocabulary.forms)
-        _known(vocabulary, entry, "walls", spec.walls, vocabulary.materials)
+        _known(vocabulary, entry, "forms", spec.forms, vocabulary.forms, "form")
+        _known(vocabulary, entry, "walls", spec.walls, vocabulary.materials, "material")
         check_packaging(vocabulary, spec, limits)
 
 
-def _known(vocabulary: Vocabulary, entry: str, field: str, values, known) -> None:
+def _known(
+    vocabulary: Vocabulary,
+    entry: str,
+    field: str,
+    values: Iterable[str],
+    known: Mapping[str, object],
+    what: str,
+) -> None:
     for value in values:
         if value not in known:
-            message = f"unknown {field[:-1]} {value!r}; the vocabulary defines {', '.join(known)}"
+            message = f"unknown {what} {value!r}; the vocabulary defines {', '.join(known)}"
             raise vocabulary.error(entry, message, field)

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import pytest
 
 from kg.makedrink import ground_truth, load_catalogue
@@ -67,3 +71,17 @@ def test_text_only_and_partial_hold_recombined_physics(seed: int) -> None:
             )  # fmt: skip
         for test in plain.tests():
             assert ground_truth(other, test.key) == ground_truth(plain, test.key)
+
+
+def test_another_process_makes_the_same_bytes(tmp_path) -> None:
+    """A fresh interpreter (another hash seed) writes the committed file through the CLI."""
+    out = tmp_path / "distractors-1.toml"
+    code = (
+        "import sys; from kg.datasets.cli import data_app; "
+        "sys.argv = ['skillkg', 'novel-catalogue', '--seed', '1', '--beverages', '10', "
+        f"'--level', 'distractors', '--out', {str(out)!r}]; data_app()"
+    )
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert out.read_bytes() == (novel_dir() / "distractors-1.toml").read_bytes()
