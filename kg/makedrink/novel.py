@@ -30,6 +30,7 @@ Same arguments, same file, byte for byte: every random draw comes from one
 
 from __future__ import annotations
 
+import copy
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -126,8 +127,9 @@ def _extend_rules(node: Any, like: str, new: str) -> None:
     """Add packaging ``new`` wherever a ``when`` names packaging ``like``."""
     if isinstance(node, dict):
         when = node.get("when")
-        if isinstance(when, dict) and like in when.get("packaging", ()) and new not in when:
-            when["packaging"] = [*when["packaging"], new]
+        packagings = when.get("packaging", []) if isinstance(when, dict) else []
+        if like in packagings and new not in packagings:
+            when["packaging"] = [*packagings, new]  # type: ignore[index]
         for value in node.values():
             _extend_rules(value, like, new)
     elif isinstance(node, list):
@@ -137,7 +139,7 @@ def _extend_rules(node: Any, like: str, new: str) -> None:
 
 def _working_data(base_data: dict[str, Any], base: Catalogue, vocabulary: Vocabulary) -> dict:
     """The base's sections with only its priors, and the vocabulary's new concepts added."""
-    data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base_data.items()}
+    data = copy.deepcopy(base_data)
     priors = {t.key for t in base.priors()}
     kept = {b for t in base.priors() for b in t.beverages}
     data["templates"] = {k: v for k, v in base_data["templates"].items() if k in priors}

@@ -195,6 +195,7 @@ def test_a_new_packaging_is_data(tmp_path, vocabulary_text) -> None:
     assert pouches and all(b.label.endswith(" pouch") for b in pouches)
     # the carton's rules now name the pouch too: its tests are poured like a carton's
     assert "pouch" in cat.rules["Pour_Drink"][0].when.allowed["packaging"]
+    assert made.text.count('"carton", "sachet", "pouch"]') == 1  # named once, where carton is
     bev = pouches[0].key
     pour = next(t for t in made.tests if cat.templates[t].beverages == (bev,))
     assert [s.describe() for s in ground_truth(cat, pour)][:2] == [
