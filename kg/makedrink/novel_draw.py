@@ -14,10 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from kg.makedrink.model import Beverage, Catalogue, Template
-from kg.makedrink.oracle import solves
 from kg.makedrink.physical import draw_size, package_mass, rounded_mass
-from kg.makedrink.rules import NoRuleError, plan_for, template_name
+from kg.makedrink.rules import NoRuleError, ground_truth, plan_for, template_name
 from kg.makedrink.vocabulary import Vocabulary
+from kg.store.base import ActionStep, signatures
+from kg.transfer import object_mapping, substitute_steps, transfer_names
 
 RGBA = tuple[float, float, float, float]
 _PROBE_COLOUR: RGBA = (0.0, 0.0, 0.0, 1.0)  # of the stand-in beverages that score a decoy
@@ -54,6 +55,18 @@ class Drawer:
         self.working, self.vocabulary, self.rng = working, vocabulary, rng
         self.used: set[tuple[str, str]] = set()
         self.prior_beverages = list(dict.fromkeys(b for t in working.priors() for b in t.beverages))
+        self._prior_steps: dict[str, list[ActionStep]] = {}
+
+    def solves(self, catalogue: Catalogue, prior: Template, test: Template) -> bool:
+        """:func:`kg.makedrink.oracle.solves`, with the priors' ground truths computed once."""
+        if prior.key not in self._prior_steps:
+            self._prior_steps[prior.key] = ground_truth(self.working, prior)
+        mapping = object_mapping(
+            [f"{b}.o" for b in prior.beverages], [f"{b}.o" for b in test.beverages]
+        )
+        steps = self._prior_steps[prior.key]
+        moved = substitute_steps(steps, mapping, transfer_names(prior.name, test.name))
+        return signatures(moved) == signatures(ground_truth(catalogue, test))
 
     def free_varieties(self, category: str) -> list[str]:
         """The varieties of ``category`` no beverage uses yet, in vocabulary order."""
@@ -112,7 +125,7 @@ class Drawer:
                 continue  # no rule covers it: the task type does not apply (Make on a liquid)
             key = template_name(catalogue, task_type, beverage.key)
             test = Template(key, task_type, (beverage.key,), "test")
-            if not any(solves(catalogue, p, test) for p in catalogue.priors(task_type)):
+            if not any(self.solves(catalogue, p, test) for p in catalogue.priors(task_type)):
                 return None
             tests.append(test)
         return tuple(tests) if tests else None
@@ -127,7 +140,7 @@ class Drawer:
                 for p in catalogue.priors(test.task_type)
                 if catalogue.beverages[p.beverages[0]].category == beverage.category
             ]
-            if same and not any(solves(catalogue, p, test) for p in same):
+            if same and not any(self.solves(catalogue, p, test) for p in same):
                 count += 1
         return count
 
