@@ -9,14 +9,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection
+from collections.abc import Callable, Collection, Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import typer
 
 from benchmarks.common.report import write_report
 from kg.errors import KGError
+
+if TYPE_CHECKING:
+    from benchmarks.common.backends import Backend
 
 T = TypeVar("T")
 
@@ -85,3 +89,38 @@ def publish(
     for path in written:
         typer.echo(f"wrote {path}")
     return written
+
+
+def check_backend_option(backend: str, address: str | None, workers: int = 1) -> None:
+    """Refuse a ``--backend`` / ``--address`` that cannot run (exit code 2), before any work.
+
+    Raises:
+        typer.Exit: Naming the problem and the fix (see
+            :func:`benchmarks.common.backends.check_backend`).
+    """
+    from benchmarks.common.backends import BackendError, check_backend
+
+    try:
+        check_backend(backend, address, workers)
+    except BackendError as error:
+        raise fail(str(error)) from None
+
+
+@contextmanager
+def started_backend(backend: str, workers: int, address: str | None) -> Iterator[Backend]:
+    """The backend, started (joined, for a Ray cluster); a failure to start exits with code 2.
+
+    Start it before creating the run directory, so that a backend that cannot start leaves
+    nothing behind.
+    """
+    from benchmarks.common.backends import BackendError, open_backend
+
+    check_backend_option(backend, address, workers)
+    try:
+        runner = open_backend(backend, workers, address).__enter__()
+    except BackendError as error:
+        raise fail(str(error)) from None
+    try:
+        yield runner
+    finally:
+        runner.close()

@@ -17,6 +17,8 @@ from __future__ import annotations
 import csv
 import os
 import time
+from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
@@ -25,34 +27,68 @@ from rich.console import Console
 from rich.table import Table
 from tqdm import tqdm
 
-from benchmarks.common.cli import fail, names
+from benchmarks.common.backends import open_backend
+from benchmarks.common.cli import fail, names, started_backend
 from benchmarks.common.machine import machine_info
 from benchmarks.common.report import write_json
 from benchmarks.common.runs import is_reference, new_run_dir, reference_results
-from benchmarks.leaderboard.stages import STAGES, Options, StageResult
+from benchmarks.leaderboard.stages import STAGES, Options, StageResult, stage_skill_transfer
 
 
 def run_leaderboard(options: Options, console: Console | None = None) -> list[StageResult]:
-    """Run every stage and write ``LEADERBOARD.md`` and ``leaderboard.json`` under ``out``."""
+    """Run every stage and write ``LEADERBOARD.md`` and ``leaderboard.json`` under ``out``.
+
+    Stages run one after the other, with one exception: when both run, the RL stage runs
+    inside the skill-transfer stage, after the episodes of every other agent are started on
+    the backend, so that RL training (one process) and those physics episodes (the workers)
+    share the cores; the RL agents' episodes follow. Timing stages (query speed, link
+    prediction with its time budget, environment speed) never share the machine with another
+    stage of the run.
+    """
+    if options.runner is None:
+        with open_backend(options.backend, options.workers, options.address) as runner:
+            return run_leaderboard(replace(options, runner=runner), console)
     console = console or Console()
-    results = []
-    stages = [STAGES[name] for name in options.stages or STAGES]
+    names = list(options.stages or STAGES)
+    overlap = "rl" in names and "skill-transfer" in names
     options.out.mkdir(parents=True, exist_ok=True)
-    for stage in tqdm(stages, desc="leaderboard", unit="stage"):
-        begin = time.perf_counter()
-        result = stage(options)
-        result.seconds = time.perf_counter() - begin
-        results.append(result)
-    (options.out / "LEADERBOARD.md").write_text(render_markdown(results, options))
+    begin = time.perf_counter()
+    done: dict[str, StageResult] = {}
+
+    def timed(name: str, stage: Callable[[], StageResult]) -> StageResult:
+        started = time.perf_counter()
+        result = stage()
+        result.started = round(started - begin, 1)
+        result.seconds = time.perf_counter() - started
+        done[name] = result
+        return result
+
+    def train_rl() -> dict[str, str]:
+        timed("rl", lambda: STAGES["rl"](options))
+        return dict(options.rl_models)
+
+    for name in tqdm(names, desc="leaderboard", unit="stage"):
+        if overlap and name == "rl":
+            continue  # runs inside the skill-transfer stage (train_rl)
+        if overlap and name == "skill-transfer":
+            timed(name, lambda: stage_skill_transfer(options, train_rl))
+        else:
+            timed(name, lambda name=name: STAGES[name](options))
+    results = [done[name] for name in names]
+    wall = time.perf_counter() - begin
+    (options.out / "LEADERBOARD.md").write_text(render_markdown(results, options, wall))
     payload = {
         "quick": options.quick,
-        "seconds": round(sum(r.seconds for r in results), 1),
+        "seconds": round(wall, 1),
+        "stage_seconds": round(sum(r.seconds for r in results), 1),
         "workers": options.workers,
+        "backend": options.runner.describe(),
         "machine": machine_info(),
         "stages": [
             {
                 "name": r.name,
                 "status": r.status,
+                "started": r.started,
                 "seconds": r.seconds,
                 "data": r.data,
                 "problems": r.problems,
@@ -63,22 +99,33 @@ def run_leaderboard(options: Options, console: Console | None = None) -> list[St
     write_json(payload, options.out / "leaderboard.json")
     with (options.out / "leaderboard.csv").open("w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["stage", "status", "summary", "seconds"])
-        writer.writerows([r.name, r.status, r.summary, round(r.seconds, 1)] for r in results)
+        writer.writerow(["stage", "status", "summary", "started", "seconds"])
+        writer.writerows(
+            [r.name, r.status, r.summary, r.started, round(r.seconds, 1)] for r in results
+        )
     console.print(summary_table(results))
     console.print(f"wrote {options.out / 'LEADERBOARD.md'} and {options.out / 'leaderboard.json'}")
     return results
 
 
-def render_markdown(results: list[StageResult], options: Options) -> str:
-    """The leaderboard page."""
+def render_markdown(results: list[StageResult], options: Options, wall: float) -> str:
+    """The leaderboard page (``wall``: the run's wall time, s)."""
     lines = ["# SkillKG-Gym leaderboard", ""]
     if options.quick:
         lines += ["_Quick run (smaller workloads): figures are indicative._", ""]
-    lines += ["| stage | status | summary | time (s) |", "|---|---|---|---:|"]
-    lines += [f"| {r.name} | {r.status} | {r.summary} | {r.seconds:.1f} |" for r in results]
-    total = sum(r.seconds for r in results)
-    lines += ["", f"Total: {total / 60:.1f} min wall with {options.workers} worker(s).", ""]
+    lines += ["| stage | status | summary | start (s) | time (s) |", "|---|---|---|---:|---:|"]
+    lines += [
+        f"| {r.name} | {r.status} | {r.summary} | {r.started:.0f} | {r.seconds:.1f} |"
+        for r in results
+    ]
+    where = options.runner.describe() if options.runner else {"backend": options.backend}
+    lines += [
+        "",
+        f"Total: {wall / 60:.1f} min wall with {options.workers} worker(s) "
+        f"(physics on {where['backend']}); the RL baselines train while the skill-transfer "
+        "episodes of the other agents run, so their times overlap.",
+        "",
+    ]
     lines += [r.markdown for r in results if r.markdown]
     return "\n".join(lines) + "\n"
 
@@ -94,9 +141,16 @@ def summary_table(results: list[StageResult]) -> Table:
 
 
 def resolve_out(
-    out: Path | None, update_results: bool, quick: bool, stages: tuple[str, ...]
-) -> Path:
+    out: Path | None,
+    update_results: bool,
+    quick: bool,
+    stages: tuple[str, ...],
+    create: bool = True,
+) -> Path | None:
     """The directory a run writes: ``results/`` (full runs asked to), ``out``, or a new run.
+
+    With ``create=False`` only the checks are made (no run directory is created; ``None``
+    stands for the new run directory).
 
     Raises:
         typer.BadParameter: If a quick or partial run, or a run not asked to update the
@@ -124,7 +178,9 @@ def resolve_out(
             "directory under runs/, or give another directory",
             param_hint="--out",
         )
-    return out if out is not None else new_run_dir("leaderboard")
+    if out is not None or not create:
+        return out
+    return new_run_dir("leaderboard")
 
 
 def leaderboard_command(
@@ -151,17 +207,35 @@ def leaderboard_command(
         int,
         typer.Option(min=0, help="Physics episodes per skill-transfer submission simulated again."),
     ] = 2,
+    backend: Annotated[
+        str,
+        typer.Option("--backend", help="Where physics episodes run: pool (this machine) or ray."),
+    ] = "pool",
+    address: Annotated[
+        str | None,
+        typer.Option("--address", help="Ray cluster HOST:PORT (default: a local Ray)."),
+    ] = None,
 ) -> None:
     """Run the leaderboard on the embedded knowledge base; write LEADERBOARD.md and the rest.
 
     Exit code 1 when a submission it wrote does not validate (the problems are listed).
     """
     chosen = tuple(names(stages, "--stages", STAGES, "stage")) if stages is not None else ()
-    target = resolve_out(out, update_results, quick, chosen)
-    options = Options(
-        out=target, data=data, quick=quick, workers=workers, stages=chosen, resimulate=resimulate
-    )
-    results = run_leaderboard(options)
+    resolve_out(out, update_results, quick, chosen, create=False)  # refuse before starting
+    with started_backend(backend, workers, address) as runner:  # before anything is written
+        target = resolve_out(out, update_results, quick, chosen)
+        options = Options(
+            out=target,
+            data=data,
+            quick=quick,
+            workers=workers,
+            stages=chosen,
+            resimulate=resimulate,
+            backend=backend,
+            address=address,
+            runner=runner,
+        )
+        results = run_leaderboard(options)
     problems = [problem for result in results for problem in result.problems]
     if problems:
         for problem in problems:

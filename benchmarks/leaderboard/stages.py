@@ -16,11 +16,17 @@ included, through ``gym.make``; the scripted oracle beside it) and the environme
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import json
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from kg.errors import DataNotFoundError
+
+if TYPE_CHECKING:
+    from benchmarks.common.backends import Backend
+    from benchmarks.submission.validate import Verdict
 
 
 @dataclass
@@ -34,6 +40,8 @@ class StageResult:
         markdown: The stage's section of ``LEADERBOARD.md``.
         data: JSON-serialisable figures.
         seconds: Wall time of the stage.
+        started: When the stage started, seconds after the run began (stages that overlap
+            show it: the RL stage runs inside the skill-transfer stage).
         problems: What validating the stage's submissions found (empty: all valid).
     """
 
@@ -44,6 +52,7 @@ class StageResult:
     data: dict[str, object] = field(default_factory=dict)
     seconds: float = 0.0
     problems: list[str] = field(default_factory=list)
+    started: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -59,6 +68,10 @@ class Options:
         rl_models: Filled by the RL stage for the skill-transfer stage (``"ppo:0"`` -> path).
         resimulate: Physics episodes per skill-transfer submission simulated again when
             validating it.
+        backend: Where physics episodes and validations run (``pool`` or ``ray``).
+        address: The Ray cluster (``None``: a local Ray with ``workers`` CPUs).
+        runner: The started backend (:mod:`benchmarks.common.backends`) the run shares;
+            :func:`~benchmarks.leaderboard.board.run_leaderboard` starts one when ``None``.
     """
 
     out: Path
@@ -68,6 +81,9 @@ class Options:
     stages: tuple[str, ...] = ()
     rl_models: dict[str, str] = field(default_factory=dict)
     resimulate: int = 2
+    backend: str = "pool"
+    address: str | None = None
+    runner: Backend | None = None
 
 
 #: Test templates of the quick run's physics stage: one per task type.
@@ -221,8 +237,17 @@ def stage_rl(options: Options) -> StageResult:
     return StageResult("RL baselines", "done", line, table, report)
 
 
-def stage_skill_transfer(options: Options) -> StageResult:
-    """Skill transfer in physics (Table 3): sequence and execution accuracy of every agent."""
+def stage_skill_transfer(
+    options: Options, train_rl: Callable[[], Mapping[str, str]] | None = None
+) -> StageResult:
+    """Skill transfer in physics (Table 3): sequence and execution accuracy of every agent.
+
+    Args:
+        options: The leaderboard's options (``options.runner`` runs the episodes).
+        train_rl: Runs the RL stage once the other agents' episodes are started and returns
+            its models (the run overlaps RL training with those episodes); ``None``: the
+            models already in ``options.rl_models``.
+    """
     from benchmarks.skill_transfer.physics import PhysicsConfig, run_physics
     from benchmarks.skill_transfer.report import markdown_table, write_report
 
@@ -236,7 +261,7 @@ def stage_skill_transfer(options: Options) -> StageResult:
         out_dir=options.out / "skill_transfer",
         rl_models=dict(options.rl_models),
     )
-    report = run_physics(config, progress=_quiet)
+    report = run_physics(config, progress=_quiet, backend=options.runner, train_rl=train_rl)
     write_report(report, options.out / "skill_transfer" / "physics.json")
     validation = _write_submissions(report, options)
     line = ", ".join(
@@ -253,6 +278,7 @@ def stage_skill_transfer(options: Options) -> StageResult:
         name: {k: e[k] for k in ("sequence_accuracy", "execution_accuracy", "failure_reasons")}
         for name, e in report["agents"].items()
     }
+    data["timing"] = report["timing"]
     result = StageResult("skill transfer (physics)", "done", line, markdown, data)
     return _validated(result, validation)
 
@@ -264,19 +290,40 @@ def _write_submissions(report: dict, options: Options) -> dict[str, object]:
         ``files``, ``rejudged`` episodes, ``resimulated`` physics episodes, ``problems`` and
         ``notes`` (each prefixed by its file).
     """
-    from benchmarks.submission import check_file, export
+    from benchmarks.submission import export
 
     checked: dict[str, object] = {"files": [], "rejudged": 0, "resimulated": 0}
     problems: list[str] = []
     notes: list[str] = []
-    for path in export(report, options.out / "submissions", command="skillkg leaderboard"):
-        verdict = check_file(path, resimulate=options.resimulate)
+    paths = export(report, options.out / "submissions", command="skillkg leaderboard")
+    jobs = [(_content(path), options.resimulate) for path in paths]
+    # each file's validation (its re-simulated episodes) is one task on the run's backend
+    verdicts = options.runner.map(_check, jobs) if options.runner else list(map(_check, jobs))
+    for path, verdict in zip(paths, verdicts, strict=True):
         checked["files"].append(path.name)  # type: ignore[union-attr]
         checked["rejudged"] += verdict.rejudged  # type: ignore[operator]
         checked["resimulated"] += verdict.resimulated  # type: ignore[operator]
         problems += [f"{path.name}: {problem}" for problem in verdict.problems]
         notes += [f"{path.name}: {note}" for note in verdict.notes]
     return {**checked, "problems": problems, "notes": notes}
+
+
+def _content(path: Path) -> dict | Path:
+    """The written submission's content (sent to the worker), or its path if unreadable."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return path  # check_file reports why
+
+
+def _check(job: tuple[dict | Path, int]) -> Verdict:
+    """Validate one written submission in whatever process runs it (the validation task)."""
+    from benchmarks.submission.validate import check_file, check_submission
+
+    what, resimulate = job
+    if isinstance(what, Path):
+        return check_file(what, resimulate=resimulate)
+    return check_submission(what, resimulate=resimulate)
 
 
 def _validated(result: StageResult, validation: dict[str, object]) -> StageResult:

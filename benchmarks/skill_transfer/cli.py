@@ -12,7 +12,7 @@ from typing import Annotated
 
 import typer
 
-from benchmarks.common.cli import names, publish, run_or_exit
+from benchmarks.common.cli import check_backend_option, names, publish, run_or_exit, started_backend
 from benchmarks.common.runs import default_out
 
 #: The RL agents (trained on the priors; physics execution only).
@@ -58,7 +58,16 @@ def command(
     seeds: Annotated[int, typer.Option(min=1, help="Seeds per agent.")] = 3,
     execution: Annotated[str, typer.Option(help="none (sequences only) or physics.")] = "none",
     trials: Annotated[int, typer.Option(min=1, help="Physics trials per test template.")] = 5,
-    workers: Annotated[int, typer.Option(min=1, help="Processes for the physics episodes.")] = 2,
+    workers: Annotated[
+        int, typer.Option(min=1, help="Processes (or local Ray CPUs) for the physics episodes.")
+    ] = 2,
+    backend: Annotated[
+        str, typer.Option(help="Where the physics episodes run: pool (this machine) or ray.")
+    ] = "pool",
+    address: Annotated[
+        str | None,
+        typer.Option(help="Ray cluster HOST:PORT (ray start --head); default: a local Ray."),
+    ] = None,
     tasks: Annotated[
         str | None, typer.Option(help="Only these test templates (comma-separated; physics).")
     ] = None,
@@ -79,12 +88,16 @@ def command(
             f"unknown execution {execution!r}; use none or physics", param_hint="--execution"
         )
     physics = execution == "physics"
+    if physics:  # first: Ray's absence or an unreachable cluster is told within seconds
+        check_backend_option(backend, address, workers)
+    elif backend != "pool" or address is not None:
+        raise typer.BadParameter("only with --execution physics", param_hint="--backend")
     chosen = names(agents, "--agents", what="agent")
     check_agents(chosen, physics)
     if tasks is not None and not physics:
         raise typer.BadParameter("only with --execution physics", param_hint="--tasks")
     if physics:
-        _physics(chosen, seeds, trials, workers, tasks, rl_timesteps, out)
+        _physics(chosen, seeds, trials, workers, tasks, rl_timesteps, out, backend, address)
         return
     from agents.registry import make_agent
     from benchmarks.skill_transfer.symbolic import markdown_table, run_symbolic
@@ -107,22 +120,25 @@ def _physics(
     tasks: str | None,
     rl_timesteps: int,
     out: Path | None,
+    backend: str,
+    address: str | None,
 ) -> None:
     from benchmarks.skill_transfer.physics import PhysicsConfig, run_physics
     from benchmarks.skill_transfer.report import markdown_table, write_report
 
     test_tasks = tuple(names(tasks, "--tasks", what="test template")) if tasks else None
-    out = default_out(out, "skill-transfer", "physics.json")
-    config = PhysicsConfig(
-        agents=tuple(agents),
-        seeds=seeds,
-        trials=trials,
-        workers=workers,
-        tasks=test_tasks,
-        rl_timesteps=rl_timesteps,
-        out_dir=out.parent / "rl",
-    )
-    report = run_or_exit(run_physics, config, progress=typer.echo)
+    with started_backend(backend, workers, address) as runner:  # before the run directory
+        out = default_out(out, "skill-transfer", "physics.json")
+        config = PhysicsConfig(
+            agents=tuple(agents),
+            seeds=seeds,
+            trials=trials,
+            workers=workers,
+            tasks=test_tasks,
+            rl_timesteps=rl_timesteps,
+            out_dir=out.parent / "rl",
+        )
+        report = run_or_exit(run_physics, config, progress=typer.echo, backend=runner)
     typer.echo(markdown_table(report))
     for path in write_report(report, out):
         typer.echo(f"wrote {path}")

@@ -18,60 +18,77 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
-from benchmarks.common.cli import names, publish, run_or_exit
+from benchmarks.common.backends import Backend, open_backend
+from benchmarks.common.cli import names, publish, run_or_exit, started_backend
 from benchmarks.common.runs import default_out
 
 GOAL_SUCCESS = 0.95  # overall success rate the oracle sequences should reach
+#: Report keys that describe the run (machine, backend, times), not the figures.
+RUN_KEYS: tuple[str, ...] = ("machine", "timing")
 
 
 def _reason_kind(reason: str | None) -> str | None:
     return None if reason is None else reason.split(":", 1)[0]
 
 
-def run_template(template: str, seeds: Sequence[int]) -> list[dict[str, object]]:
-    """Execute one template's ground truth for every seed (in this process)."""
-    from kg.makedrink import ground_truth, load_catalogue
-    from skillkg_env.execution import ExecutorContext
-    from skillkg_env.sim.executor import PhysicsExecutor
+_EXECUTOR: dict[str, Any] = {}
 
-    catalogue = load_catalogue()
+
+def _executor() -> tuple[Any, Any]:
+    """This process's catalogue and physics executor (built once, reused by every episode)."""
+    if not _EXECUTOR:
+        from kg.makedrink import load_catalogue
+        from skillkg_env.execution import ExecutorContext
+        from skillkg_env.sim.executor import PhysicsExecutor
+
+        catalogue = load_catalogue()
+        _EXECUTOR.update(
+            catalogue=catalogue, executor=PhysicsExecutor(ExecutorContext(catalogue, None))
+        )
+    return _EXECUTOR["catalogue"], _EXECUTOR["executor"]
+
+
+def run_episode(episode: tuple[str, int]) -> dict[str, object]:
+    """Execute one template's ground truth with one trial seed (the episode runner).
+
+    The same function runs in this process, in the pool's processes and as a Ray task.
+
+    Returns:
+        The row: outcome, failed step, simulated time, the RRT plans this episode needed,
+        and (``wall_time_s``, ``cpu_time_s``: how the run went, moved to the report's timing).
+    """
+    from kg.makedrink import ground_truth
+
+    template, seed = episode
+    catalogue, executor = _executor()
     steps = ground_truth(catalogue, template)
-    executor = PhysicsExecutor(ExecutorContext(catalogue, None))
-    rows = []
-    try:
-        for seed in seeds:
-            cpu = time.process_time()
-            result = executor.execute(catalogue.template(template).name, steps, seed=seed)
-            rows.append(
-                {
-                    "template": template,
-                    "seed": seed,
-                    "success": result.success,
-                    "failure_reason": result.failure_reason,
-                    "failure_kind": _reason_kind(result.failure_reason),
-                    "failed_step": next((s.step for s in result.steps if not s.success), None),
-                    "sim_time_s": round(result.sim_time_s, 3),
-                    "wall_time_s": round(result.wall_time_s, 3),
-                    "cpu_time_s": round(time.process_time() - cpu, 3),
-                    "random_plans": executor.random_plans,
-                }
-            )
-    finally:
-        executor.close()
-    return rows
+    cpu, plans = time.process_time(), executor.random_plans
+    result = executor.execute(catalogue.template(template).name, steps, seed=seed)
+    return {
+        "template": template,
+        "seed": seed,
+        "success": result.success,
+        "failure_reason": result.failure_reason,
+        "failure_kind": _reason_kind(result.failure_reason),
+        "failed_step": next((s.step for s in result.steps if not s.success), None),
+        "sim_time_s": round(result.sim_time_s, 3),
+        "random_plans": executor.random_plans - plans,
+        "wall_time_s": round(result.wall_time_s, 3),
+        "cpu_time_s": round(time.process_time() - cpu, 3),
+    }
 
 
-def run_benchmark(
-    trials: int = 5, seed: int = 0, templates: Sequence[str] | None = None, workers: int = 1
-) -> dict[str, object]:
-    """Execute every template's ground truth over ``trials`` seeds; aggregate the outcomes."""
-    from benchmarks.common.machine import machine_info
+def resolve_templates(templates: Sequence[str] | None) -> list[str]:
+    """``templates``, or every template of the catalogue.
+
+    Raises:
+        ValueError: Naming the unknown templates and the known ones.
+    """
     from kg.makedrink import load_catalogue
 
     catalogue = load_catalogue()
@@ -82,17 +99,40 @@ def run_benchmark(
             f"unknown template(s) {', '.join(unknown)}; the catalogue has "
             f"{', '.join(catalogue.templates)}"
         )
+    return names
+
+
+def run_benchmark(
+    trials: int = 5,
+    seed: int = 0,
+    templates: Sequence[str] | None = None,
+    workers: int = 1,
+    backend: Backend | None = None,
+) -> dict[str, object]:
+    """Execute every template's ground truth over ``trials`` seeds; aggregate the outcomes.
+
+    Each (template, seed) is one episode of :func:`run_episode` on ``backend`` (default: a
+    process pool of ``workers``); the rows come back in (template, seed) order whatever ran
+    them, and everything that depends on the run (machine, backend, wall and CPU times) is in
+    :data:`RUN_KEYS`.
+    """
+    from benchmarks.common.machine import machine_info
+    from kg.makedrink import load_catalogue
+
+    catalogue = load_catalogue()
+    names = resolve_templates(templates)
+    if backend is None:
+        with open_backend("pool", workers) as pool:
+            return run_benchmark(trials, seed, names, workers, pool)
     seeds = list(range(seed, seed + trials))
     begin = time.perf_counter()
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = list(pool.map(run_template, names, [seeds] * len(names)))
-    else:
-        results = [run_template(name, seeds) for name in names]
+    episodes = [(name, s) for name in names for s in seeds]
+    rows = backend.map(run_episode, episodes, "oracle episodes")
     wall = time.perf_counter() - begin
-    rows = [row for template_rows in results for row in template_rows]
+    times = [(r.pop("wall_time_s"), r.pop("cpu_time_s")) for r in rows]
     per_template = {}
-    for name, template_rows in zip(names, results, strict=True):
+    for name in names:
+        template_rows = [r for r in rows if r["template"] == name]
         successes = sum(bool(r["success"]) for r in template_rows)
         per_template[name] = {
             "task_type": catalogue.template(name).task_type,
@@ -117,11 +157,16 @@ def run_benchmark(
         "per_task_type": {t: sum(v) / len(v) for t, v in by_type.items()},
         "per_template": per_template,
         "failure_histogram": dict(Counter(r["failure_kind"] for r in rows if r["failure_kind"])),
-        "wall_time_s": round(wall, 1),
-        "cpu_time_s": round(sum(float(r["cpu_time_s"]) for r in rows), 1),
-        "mean_execution_wall_s": round(sum(float(r["wall_time_s"]) for r in rows) / len(rows), 2),
         "random_plans": sum(int(r["random_plans"]) for r in rows),
         "rows": rows,
+        "timing": {
+            "wall_time_s": round(wall, 1),
+            "cpu_time_s": round(sum(c for _, c in times), 1),
+            "mean_execution_wall_s": round(sum(w for w, _ in times) / len(times), 2),
+            "per_row": [{"wall_time_s": w, "cpu_time_s": c} for w, c in times],
+            "workers": workers,
+            **backend.describe(),
+        },
     }
 
 
@@ -148,11 +193,19 @@ def format_report(report: dict[str, object]) -> str:
         f"overall: {report['overall_success']:.1%} (goal >= {GOAL_SUCCESS:.0%}: {verdict})",
         "failure reasons: "
         + (", ".join(f"{k} x{v}" for k, v in sorted(histogram.items())) or "none"),
-        f"wall time {report['wall_time_s']} s, CPU {report['cpu_time_s']} s, "
-        f"mean {report['mean_execution_wall_s']} s wall per execution, "
         f"{report['random_plans']} RRT plans",
+        run_line(report["timing"]),  # type: ignore[arg-type]
     ]
     return "\n".join(lines)
+
+
+def run_line(timing: dict[str, object]) -> str:
+    """The report's last line: how the run went (backend, times; differs between runs)."""
+    where = f"{timing['backend']}, {timing.get('cpus') or timing['workers']} CPU(s)"
+    return (
+        f"Run: {where}: wall time {timing['wall_time_s']} s, CPU {timing['cpu_time_s']} s, "
+        f"mean {timing['mean_execution_wall_s']} s wall per execution"
+    )
 
 
 def command(
@@ -161,7 +214,16 @@ def command(
     templates: Annotated[
         str | None, typer.Option(help="Only these templates (comma-separated; default: all).")
     ] = None,
-    workers: Annotated[int, typer.Option(min=1, help="Processes (one per core).")] = 1,
+    workers: Annotated[
+        int, typer.Option(min=1, help="Processes (or local Ray CPUs; one per core).")
+    ] = 1,
+    backend: Annotated[
+        str, typer.Option(help="Where the episodes run: pool (this machine) or ray.")
+    ] = "pool",
+    address: Annotated[
+        str | None,
+        typer.Option(help="Ray cluster HOST:PORT (ray start --head); default: a local Ray."),
+    ] = None,
     out: Annotated[
         Path | None,
         typer.Option(help="JSON report (.md beside); default: a new run directory under runs/."),
@@ -169,7 +231,9 @@ def command(
 ) -> None:
     """Execute every template's ground-truth sequence in physics (the simulation's ceiling)."""
     chosen = names(templates, "--templates", what="template") if templates else None
-    report = run_or_exit(run_benchmark, trials, seed, chosen, workers)
+    chosen = run_or_exit(resolve_templates, chosen)  # before a backend starts
+    with started_backend(backend, workers, address) as runner:  # before anything is written
+        report = run_or_exit(run_benchmark, trials, seed, chosen, workers, runner)
     publish(report, default_out(out, "oracle", "oracle.json"), format_report(report))
 
 

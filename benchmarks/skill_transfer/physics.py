@@ -28,27 +28,28 @@ from __future__ import annotations
 import statistics
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-from tqdm.auto import tqdm
 
 import skillkg_env  # noqa: F401 - registers the ids
+from benchmarks.common.backends import Backend, open_backend
 from benchmarks.common.stats import aggregate
+from benchmarks.skill_transfer.episodes import ENV_ID, EpisodeQueue
 from benchmarks.skill_transfer.symbolic import PAPER_TABLE3
 
-ENV_ID = "SkillKG/AllTasks-v0"
 RL_AGENTS = ("ppo", "dqn")
 ORACLE = "oracle"
 #: Goals of the issue: LINE-BFS sequence and execution accuracy.
 GOAL_LINE_BFS_SEQUENCE = 1.0
 GOAL_LINE_BFS_EXECUTION = 0.95
 
-Job = tuple[str, str, int, int]  # (kind "env" | "script", task, action, reset/trial seed)
+#: Report keys that describe the run (machine, backend, wall times), not the figures: two runs
+#: with the same configuration and seeds agree in everything else, whatever the backend.
+RUN_KEYS: tuple[str, ...] = ("machine", "timing")
 
 
 @dataclass(frozen=True)
@@ -140,22 +141,43 @@ def _oracle_chooser(env: gym.Env) -> Callable[[Any, str], int]:
     return choose
 
 
-def choose_all(
-    config: PhysicsConfig, progress: Callable[[str], None] = print
-) -> list[dict[str, Any]]:
-    """Every agent's (and the oracle's) choice for every seed, test template and trial."""
+def check_config(config: PhysicsConfig) -> None:
+    """Refuse a configuration naming the oracle as an agent or an agent twice.
+
+    Raises:
+        ValueError: Naming the agent.
+    """
     if ORACLE in config.agents:
         raise ValueError(f"{ORACLE!r} is the benchmark's bound, reported beside the agents")
     twice = sorted({name for name in config.agents if config.agents.count(name) > 1})
     if twice:
         raise ValueError(f"agent(s) {', '.join(twice)} named twice")
+
+
+def choose_all(
+    config: PhysicsConfig,
+    progress: Callable[[str], None] = print,
+    agents: Sequence[str] | None = None,
+    oracle: bool = True,
+) -> list[dict[str, Any]]:
+    """Every agent's (and the oracle's) choice for every seed, test template and trial.
+
+    Args:
+        config: The benchmark's configuration.
+        progress: Receives one line per agent and seed.
+        agents: Only these of ``config.agents`` (default: all).
+        oracle: Also the oracle's choices.
+    """
+    check_config(config)
     env = gym.make(ENV_ID, split="test", execution="symbolic")
     tasks = list(config.tasks or env.unwrapped.task_names)
     unknown = sorted(set(tasks) - set(env.unwrapped.task_names))
     if unknown:
         raise ValueError(f"unknown test template(s) {unknown}")
-    runs = [(name, seed) for name in config.agents for seed in range(config.seeds)]
-    runs.append((ORACLE, 0))
+    chosen = config.agents if agents is None else agents
+    runs = [(name, seed) for name in chosen for seed in range(config.seeds)]
+    if oracle:
+        runs.append((ORACLE, 0))
     choices = []
     for name, seed in runs:
         progress(f"[skill transfer] choosing: {name} seed {seed}")
@@ -183,61 +205,6 @@ def choose_all(
                 )
     env.close()
     return choices
-
-
-# ----------------------------------------------------------------------------- executing
-_ENV: gym.Env | None = None
-
-
-def _worker_env() -> gym.Env:
-    global _ENV
-    if _ENV is None:
-        _ENV = gym.make(ENV_ID, split="test", execution="physics")
-    return _ENV
-
-
-def run_job(job: Job) -> dict[str, Any]:
-    """Play one physics episode (``"env"``) or one scripted ground truth (``"script"``)."""
-    kind, task, action, seed = job
-    begin = time.perf_counter()
-    env = _worker_env()
-    if kind == "script":
-        from kg.makedrink import ground_truth
-
-        unwrapped = env.unwrapped
-        steps = ground_truth(unwrapped.catalogue, task)
-        result = unwrapped.executor.execute(unwrapped.catalogue.template(task).name, steps, seed)
-        row = {
-            "sequence_correct": True,
-            "execution_success": result.success,
-            "failure_reason": result.failure_reason,
-            "sim_time_s": result.sim_time_s,
-        }
-    else:
-        env.reset(seed=seed, options={"task": task})
-        *_, info = env.step(action)
-        row = {k: info[k] for k in ("sequence_correct", "execution_success", "failure_reason")}
-        row["sim_time_s"] = info["sim_time_s"]
-    row["wall_time_s"] = time.perf_counter() - begin
-    return row
-
-
-def execute_jobs(jobs: Sequence[Job], workers: int) -> dict[Job, dict[str, Any]]:
-    """Run each distinct job once (``workers`` processes), with a progress bar."""
-    unique = sorted(set(jobs))
-    bar = tqdm(total=len(unique), desc="physics episodes", unit="ep", leave=False)
-    results: dict[Job, dict[str, Any]] = {}
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for job, row in zip(unique, pool.map(run_job, unique), strict=True):
-                results[job] = row
-                bar.update()
-    else:
-        for job in unique:
-            results[job] = run_job(job)
-            bar.update()
-    bar.close()
-    return results
 
 
 # ----------------------------------------------------------------------------- summarising
@@ -279,21 +246,53 @@ def summarise_agent(records: Sequence[dict[str, Any]], seeds: int) -> dict[str, 
     }
 
 
-def run_physics(config: PhysicsConfig, progress: Callable[[str], None] = print) -> dict[str, Any]:
-    """Run the benchmark (see the module docstring); the report is JSON-serialisable."""
+def run_physics(
+    config: PhysicsConfig,
+    progress: Callable[[str], None] = print,
+    backend: Backend | None = None,
+    train_rl: Callable[[], Mapping[str, str]] | None = None,
+) -> dict[str, Any]:
+    """Run the benchmark (see the module docstring); the report is JSON-serialisable.
+
+    Everything that depends on the run rather than on the seeds (the machine, the backend,
+    wall times) is in the report's :data:`RUN_KEYS`; the rest is the same for every backend.
+
+    Args:
+        config: What to run.
+        progress: Receives one line per step.
+        backend: Where the episodes run (default: a process pool of ``config.workers``).
+        train_rl: Called once the episodes of every other agent are queued; returns the RL
+            models (``{"ppo:0": path}``), so that RL training overlaps those episodes (the
+            leaderboard runs its RL stage here). Without it, RL agents use
+            ``config.rl_models`` or are trained first.
+    """
+    if backend is None:
+        with open_backend("pool", config.workers) as pool:
+            return run_physics(config, progress, pool, train_rl)
     from benchmarks.common.machine import machine_info
     from kg.makedrink import load_catalogue
 
     begin = time.perf_counter()
+    check_config(config)
     catalogue = load_catalogue()
-    choices = choose_all(config, progress)
+    later = [a for a in config.agents if a in RL_AGENTS] if train_rl is not None else []
+    first = [a for a in config.agents if a not in later]
+    choices = choose_all(config, progress, first)
     chosen_at = time.perf_counter()
-    tasks = sorted({c["template"] for c in choices})
     scripts = sorted({(c["template"], c["reset_seed"]) for c in choices})
-    jobs: list[Job] = [("env", c["template"], c["action"], c["reset_seed"]) for c in choices]
-    jobs += [("script", task, -1, seed) for task, seed in scripts]
-    progress(f"[skill transfer] {len(set(jobs))} distinct physics episodes of {len(jobs)}")
-    results = execute_jobs(jobs, config.workers)
+    queue = EpisodeQueue(backend)
+    queue.add(choices, scripts)
+    if later:
+        progress(f"[skill transfer] {len(queue.jobs)} episodes started; training {later}")
+        models = {**(config.rl_models or {}), **train_rl()}  # type: ignore[misc]
+        config = replace(config, rl_models=models)
+        extra = choose_all(config, progress, later, oracle=False)
+        choices += extra
+        queue.add(extra, [])
+    jobs = queue.jobs
+    progress(f"[skill transfer] {len(jobs)} distinct physics episodes")
+    results = queue.results()
+    walls = [results[j].pop("wall_time_s") for j in jobs]
     records: dict[str, list[dict[str, Any]]] = {}
     for choice in choices:
         row = results[("env", choice["template"], choice["action"], choice["reset_seed"])]
@@ -306,8 +305,6 @@ def run_physics(config: PhysicsConfig, progress: Callable[[str], None] = print) 
         for t, s in scripts
     ]
     agents = {name: summarise_agent(records[name], config.seeds) for name in config.agents}
-    wall = time.perf_counter() - begin
-    episodes = [results[j] for j in set(jobs)]
     return {
         "benchmark": "skill_transfer",
         "execution": "physics",
@@ -316,19 +313,21 @@ def run_physics(config: PhysicsConfig, progress: Callable[[str], None] = print) 
         "seeds": config.seeds,
         "trials": config.trials,
         "base_seed": config.base_seed,
-        "tests": tasks,
+        "tests": sorted({c["template"] for c in choices}),
         "paper_table3": {k: {"sequence": v[0], "execution": v[1]} for k, v in PAPER_TABLE3.items()},
         "agents": agents,
         "oracle": summarise_agent(records[ORACLE], 1),
         "scripted_ground_truth": summarise_agent(script_rows, 1),
         "goals": goals(agents),
         "timing": {
-            "wall_s": round(wall, 1),
+            "wall_s": round(time.perf_counter() - begin, 1),
             "choosing_s": round(chosen_at - begin, 1),
-            "distinct_episodes": len(set(jobs)),
-            "episodes": len(jobs),
-            "mean_episode_wall_s": round(statistics.fmean(r["wall_time_s"] for r in episodes), 2),
+            "distinct_episodes": len(jobs),
+            "episodes": len(choices) + len(scripts),
+            "mean_episode_wall_s": round(statistics.fmean(walls), 2),
+            "episode_wall_s": round(sum(walls), 1),
             "workers": config.workers,
+            **backend.describe(),
         },
     }
 

@@ -58,11 +58,23 @@ def markdown_table(report: dict[str, Any]) -> str:
     lines += [
         "",
         f"Goals: {goals or '-'}.",
-        f"{timing['distinct_episodes']} distinct physics episodes for {timing['episodes']} "
-        f"records ({timing['workers']} worker(s)), mean {timing['mean_episode_wall_s']} s wall "
-        f"per episode, {timing['wall_s']} s in all.",
+        run_line(timing),
     ]
     return "\n".join(lines) + "\n"
+
+
+def run_line(timing: dict[str, Any]) -> str:
+    """The table's last line: how the run went (backend, wall times; differs between runs)."""
+    where = timing.get("backend", "pool")
+    if where == "ray":
+        where = f"ray at {timing.get('address', 'local')}, {timing.get('cpus')} CPU(s)"
+    else:
+        where = f"{where}, {timing['workers']} worker(s)"
+    return (
+        f"Run: {timing['distinct_episodes']} distinct physics episodes for "
+        f"{timing['episodes']} records ({where}), mean {timing['mean_episode_wall_s']} s wall "
+        f"per episode, {timing['wall_s']} s in all."
+    )
 
 
 def write_csv(report: dict[str, Any], path: Path) -> Path:
