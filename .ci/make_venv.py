@@ -5,9 +5,10 @@ the system Python (standard library only). Two layers:
 
 * **The dependencies**, once per set of pins: a virtual environment in
   ``$SKILLKG_CACHE/deps/<key>`` (``key``: a hash of ``constraints.txt``, the Python version and
-  the machine) holding every dependency of ``pyproject.toml`` (``dev`` extras included) at the
-  pinned versions, and never this project itself. The first clone with new pins builds it
-  from the package index (minutes); a file lock lets clones that start together wait for it.
+  the machine) holding every dependency of ``pyproject.toml`` (the ``dev`` and ``ray`` extras
+  included) at the pinned versions, and never this project itself. The first clone with new
+  pins builds it from the package index (minutes); a file lock lets clones that start together
+  wait for it.
 * **This clone's ``.venv``**, in seconds: a small virtual environment whose ``site-packages``
   holds a ``.pth`` that adds the dependencies' ``site-packages`` to ``sys.path``, the console
   scripts of the dependencies (``pytest``, ``ruff``, ``pip``) rewritten to run this
@@ -43,6 +44,8 @@ MARKER = ".skillkg-venv"
 PTH = "_skillkg_dependencies.pth"
 #: Packages of this project, which must never be installed into the shared dependencies.
 PACKAGES = ("kg", "agents", "skillkg_env", "benchmarks")
+#: The optional extras the dev environment and CI install (tests use Ray: ``--backend ray``).
+EXTRAS = ("dev", "ray")
 
 
 def base_python() -> str:
@@ -58,9 +61,10 @@ def dependency_key(root: Path = ROOT) -> str:
 
 
 def requirements(root: Path = ROOT) -> list[str]:
-    """Every dependency of ``pyproject.toml``, its optional ``dev`` dependencies included."""
+    """Every dependency of ``pyproject.toml``, those of the :data:`EXTRAS` included."""
     project = tomllib.loads((root / "pyproject.toml").read_text())["project"]
-    return [*project["dependencies"], *project.get("optional-dependencies", {}).get("dev", [])]
+    optional = project.get("optional-dependencies", {})
+    return [*project["dependencies"], *(dep for extra in EXTRAS for dep in optional.get(extra, []))]
 
 
 def site_packages(venv: Path) -> Path:
@@ -139,7 +143,8 @@ def ensure_venv(venv: Path, deps: Path, root: Path = ROOT) -> bool:
     (packages / PTH).write_text(f"import site; site.addsitedir({str(site_packages(deps))!r})\n")
     _clone_scripts(deps, venv)
     pip = (venv / "bin" / "python", "-m", "pip", "install", "--quiet", "--no-build-isolation")
-    _run(*pip, "-c", root / "constraints.txt", "-e", f"{root}[dev]", log=venv / "editable.log")
+    editable = f"{root}[{','.join(EXTRAS)}]"
+    _run(*pip, "-c", root / "constraints.txt", "-e", editable, log=venv / "editable.log")
     marker.write_text(wanted)
     return True
 

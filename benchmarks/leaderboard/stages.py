@@ -170,6 +170,11 @@ def stage_env_speed(options: Options) -> StageResult:
     if isinstance(physics, dict):
         make = physics["simulation"]["executions"]["Make_Drink"]
         line += f"; physics make-drink execution {make['cpu_time_s']} s CPU"
+        vector, backends = physics.get("vector"), physics.get("backends")
+        if isinstance(vector, dict):
+            line += f"; AsyncVectorEnv x{vector['workers']} {vector['speedup']:.2f}x one env"
+        if isinstance(backends, dict) and backends.get("status") == "done":
+            line += f"; Ray/pool wall {backends['ray_over_pool']:.2f}x"
     write_json(report, options.out / "env_speed.json")
     markdown = "## Environment speed\n\n" + format_report(report) + "\n"
     return StageResult("environment speed", "done", line, markdown, report)

@@ -3,9 +3,12 @@
 Symbolic execution (the knowledge's pre- and postconditions) is timed for every registered
 id through ``gym.make``, wrappers included, with seeded random actions on one thread. Physics
 execution: one episode per template-selection id (the first test task of the id, the prior
-whose transfer is the ground truth) timed through ``gym.make(..., execution="physics")``, and
-the simulation's own figures (:mod:`benchmarks.speed.physics`: MuJoCo steps/s beside raw
-``mj_step``, IK and planning time, one full execution per task type).
+whose transfer is the ground truth) timed through ``gym.make(..., execution="physics")``, the
+simulation's own figures (:mod:`benchmarks.speed.physics`: MuJoCo steps/s beside raw
+``mj_step``, IK and planning time, one full execution per task type), and two ratios measured
+in this run beside their baselines: physics episodes/s of ``AsyncVectorEnv`` with 2 workers
+over one environment (:mod:`benchmarks.speed.vector`), and the physical skill transfer on Ray
+over the process pool (:mod:`benchmarks.speed.backends`).
 
 Run ``skillkg bench env-speed`` (or ``python -m benchmarks.speed.env``; see ``--help``).
 """
@@ -88,7 +91,12 @@ def time_physics_episode(env_id: str, seed: int = 0) -> dict[str, object]:
 
 
 def run_benchmark(
-    episodes: int = 2000, seed: int = 0, physics: bool = True, quick_physics: bool = False
+    episodes: int = 2000,
+    seed: int = 0,
+    physics: bool = True,
+    quick_physics: bool = False,
+    vector_steps: int = 3,
+    backend_trials: int = 1,
 ) -> dict[str, object]:
     """Time every registered id in symbolic mode (and the physics figures).
 
@@ -97,7 +105,12 @@ def run_benchmark(
         seed: Seed of the episodes, actions and worlds.
         physics: Also time physics episodes and the simulation.
         quick_physics: The simulation's figures on a small workload
-            (:data:`benchmarks.speed.physics.QUICK`).
+            (:data:`benchmarks.speed.physics.QUICK`), one vector step, one template per
+            backend.
+        vector_steps: Steps of the 2-worker vector environment (2 episodes each; ``0``: not
+            measured).
+        backend_trials: Trials per template of the pool-vs-Ray skill transfer (``0``: not
+            measured).
     """
     import torch
 
@@ -112,17 +125,26 @@ def run_benchmark(
         "machine": machine_info(),
         "goal_episodes_per_s": SYMBOLIC_GOAL_EPS,
         "symbolic": results,
-        "physics": _physics(seed, quick_physics) if physics else "skipped (--no-physics)",
+        "physics": _physics(seed, quick_physics, vector_steps, backend_trials)
+        if physics
+        else "skipped (--no-physics)",
     }
 
 
-def _physics(seed: int, quick: bool) -> dict[str, object]:
+def _physics(seed: int, quick: bool, vector_steps: int, backend_trials: int) -> dict[str, object]:
+    from benchmarks.speed import backends, vector
     from benchmarks.speed import physics as physics_speed
 
     template_ids = [i for i in registered_ids() if "Primitives" not in i and "AllTasks" not in i]
+    steps = min(vector_steps, 1) if quick else vector_steps
+    tasks = backends.TASKS[1:2] if quick else backends.TASKS
     return {
         "episodes": {env_id: time_physics_episode(env_id, seed) for env_id in template_ids},
         "simulation": physics_speed.run_benchmark(seed, **(physics_speed.QUICK if quick else {})),
+        "vector": vector.time_vector(steps=steps, seed=seed) if steps else "skipped",
+        "backends": backends.time_backends(trials=backend_trials, tasks=tasks, agents=("pattern",))
+        if backend_trials
+        else "skipped",
     }
 
 
@@ -163,7 +185,36 @@ def format_report(report: dict[str, object]) -> str:
                 f"{row['sim_time_s']} | {row['wall_time_s']} | {row['cpu_time_s']} |"
             )
         lines += ["", physics_report(physics["simulation"])]
+        lines += _ratio_lines(physics.get("vector"), physics.get("backends"))
     return "\n".join(lines)
+
+
+def _ratio_lines(vector: object, backends: object) -> list[str]:
+    """The two ratios measured in the run, each beside its baseline."""
+    lines = ["", "| ratio (this run) | baseline | measured | ratio | goal | same results |",
+             "|---|---|---|---:|---|---|"]  # fmt: skip
+    if isinstance(vector, dict):
+        verdict = "met" if vector["goal_met"] else "NOT met"
+        lines.append(
+            f"| AsyncVectorEnv, {vector['workers']} workers ({vector['env_id']}, "
+            f"{vector['episodes']} episodes) | one env {vector['single']['episodes_per_s']:.3f} "
+            f"ep/s | {vector['vector']['episodes_per_s']:.3f} ep/s | {vector['speedup']:.2f}x | "
+            f">= {vector['goal_speedup']}x: {verdict} | {vector['same_episodes']} |"
+        )
+    if isinstance(backends, dict) and backends.get("status") == "done":
+        verdict = "met" if backends["goal_met"] else "NOT met"
+        work = backends["workload"]
+        lines.append(
+            f"| skill transfer on local Ray, {backends['workers']} CPUs "
+            f"({work['distinct_episodes']} episodes) | pool {backends['pool_wall_s']} s | "
+            f"Ray {backends['ray_wall_s']} s (start {backends['ray_start_s']} s) | "
+            f"{backends['ray_over_pool']:.2f}x ({backends['ray_over_pool_without_start']:.2f}x "
+            f"without the start) | <= {1 + backends['goal_ray_overhead']:.2f}x: {verdict} | "
+            f"{backends['same_figures']} |"
+        )
+    elif isinstance(backends, dict):
+        lines.append(f"| skill transfer on Ray | - | {backends['status']} | - | - | - |")
+    return lines if len(lines) > 3 else []
 
 
 def command(
@@ -174,13 +225,21 @@ def command(
     physics: Annotated[
         bool, typer.Option("--physics/--no-physics", help="Also time physics (MuJoCo).")
     ] = True,
+    vector_steps: Annotated[
+        int, typer.Option(min=0, help="Steps of the 2-worker AsyncVectorEnv (0: none).")
+    ] = 3,
+    backend_trials: Annotated[
+        int, typer.Option(min=0, help="Trials of the pool-vs-Ray skill transfer (0: none).")
+    ] = 1,
     out: Annotated[
         Path | None,
         typer.Option(help="JSON report (.md beside); default: a new run directory under runs/."),
     ] = None,
 ) -> None:
     """Episodes per second of every registered environment (symbolic, and physics)."""
-    report = run_benchmark(episodes, seed, physics=physics)
+    report = run_benchmark(
+        episodes, seed, physics=physics, vector_steps=vector_steps, backend_trials=backend_trials
+    )
     publish(report, default_out(out, "env-speed", "env_speed.json"), format_report(report))
 
 
