@@ -50,7 +50,7 @@ def run_leaderboard(options: Options, console: Console | None = None) -> list[St
             return run_leaderboard(replace(options, runner=runner), console)
     console = console or Console()
     names = list(options.stages or STAGES)
-    overlap = "rl" in names and "skill-transfer" in names
+    overlap = options.overlap and "rl" in names and "skill-transfer" in names
     options.out.mkdir(parents=True, exist_ok=True)
     begin = time.perf_counter()
     done: dict[str, StageResult] = {}
@@ -82,6 +82,7 @@ def run_leaderboard(options: Options, console: Console | None = None) -> list[St
         "seconds": round(wall, 1),
         "stage_seconds": round(sum(r.seconds for r in results), 1),
         "workers": options.workers,
+        "overlap": overlap,
         "backend": options.runner.describe(),
         "machine": machine_info(),
         "stages": [
@@ -119,11 +120,18 @@ def render_markdown(results: list[StageResult], options: Options, wall: float) -
         for r in results
     ]
     where = options.runner.describe() if options.runner else {"backend": options.backend}
+    ran = {r.name for r in results}
+    overlapped = options.overlap and {"RL baselines", "skill transfer (physics)"} <= ran
     lines += [
         "",
         f"Total: {wall / 60:.1f} min wall with {options.workers} worker(s) "
-        f"(physics on {where['backend']}); the RL baselines train while the skill-transfer "
-        "episodes of the other agents run, so their times overlap.",
+        f"(physics on {where['backend']})"
+        + (
+            "; the RL baselines train while the skill-transfer episodes of the other agents "
+            "run, so their times overlap."
+            if overlapped
+            else "."
+        ),
         "",
     ]
     lines += [r.markdown for r in results if r.markdown]
@@ -215,6 +223,13 @@ def leaderboard_command(
         str | None,
         typer.Option("--address", help="Ray cluster HOST:PORT (default: a local Ray)."),
     ] = None,
+    overlap: Annotated[
+        bool,
+        typer.Option(
+            "--overlap/--no-overlap",
+            help="Train the RL baselines while the other agents' physics episodes run.",
+        ),
+    ] = True,
 ) -> None:
     """Run the leaderboard on the embedded knowledge base; write LEADERBOARD.md and the rest.
 
@@ -234,6 +249,7 @@ def leaderboard_command(
             backend=backend,
             address=address,
             runner=runner,
+            overlap=overlap,
         )
         results = run_leaderboard(options)
     problems = [problem for result in results for problem in result.problems]

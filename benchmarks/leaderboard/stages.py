@@ -72,6 +72,8 @@ class Options:
         address: The Ray cluster (``None``: a local Ray with ``workers`` CPUs).
         runner: The started backend (:mod:`benchmarks.common.backends`) the run shares;
             :func:`~benchmarks.leaderboard.board.run_leaderboard` starts one when ``None``.
+        overlap: Train the RL baselines while the skill-transfer episodes of the other agents
+            run (``False``: one stage after the other, the old order).
     """
 
     out: Path
@@ -84,6 +86,7 @@ class Options:
     backend: str = "pool"
     address: str | None = None
     runner: Backend | None = None
+    overlap: bool = True
 
 
 #: Test templates of the quick run's physics stage: one per task type.

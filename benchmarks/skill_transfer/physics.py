@@ -282,10 +282,10 @@ def run_physics(
     scripts = sorted({(c["template"], c["reset_seed"]) for c in choices})
     queue = EpisodeQueue(backend)
     queue.add(choices, scripts)
-    if later:
+    if train_rl is not None:  # while the episodes started so far run
         progress(f"[skill transfer] {len(queue.jobs)} episodes started; training {later}")
-        models = {**(config.rl_models or {}), **train_rl()}  # type: ignore[misc]
-        config = replace(config, rl_models=models)
+        config = replace(config, rl_models={**(config.rl_models or {}), **train_rl()})
+    if later:
         extra = choose_all(config, progress, later, oracle=False)
         choices += extra
         queue.add(extra, [])

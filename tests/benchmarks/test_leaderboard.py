@@ -50,6 +50,10 @@ def test_quick_leaderboard(skillkg_root: Path, tmp_path: Path) -> None:
         assert stages["skill transfer (physics)"]["data"][name]["execution_accuracy"][
             "mean"
         ] == pytest.approx(accuracy)
+    board = json.loads((out / "leaderboard.json").read_text())
+    assert board["overlap"] is True and board["seconds"] < board["stage_seconds"]
+    rl, transfer = stages["RL baselines"], stages["skill transfer (physics)"]
+    assert transfer["started"] <= rl["started"] < transfer["started"] + transfer["seconds"]
     validation = stages["skill transfer (physics)"]["data"]["validation"]
     assert validation["problems"] == [] and len(validation["files"]) == 3
     assert validation["rejudged"] == 9  # every episode of the three agents judged again
@@ -120,3 +124,45 @@ def test_only_a_full_run_asked_to_updates_the_reference(tmp_path: Path) -> None:
     assert resolve_out(reference_results(), True, False, ()) == reference_results()
     assert resolve_out(tmp_path, False, False, ()) == tmp_path
     assert resolve_out(tmp_path, False, True, ("rl",)) == tmp_path
+
+
+@pytest.mark.parametrize("overlap", [True, False])
+def test_rl_trains_inside_the_skill_transfer_stage(
+    overlap: bool, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With overlap, the RL stage runs once the other agents' episodes are started."""
+    from benchmarks.leaderboard import board
+    from benchmarks.leaderboard.stages import STAGES, Options, StageResult
+
+    calls: list[str] = []
+
+    def fake_rl(options: Options) -> StageResult:
+        calls.append("rl")
+        options.rl_models["ppo:0"] = "model.zip"
+        return StageResult("RL baselines", "done", "trained")
+
+    def fake_transfer(options: Options, train_rl=None) -> StageResult:
+        calls.append("episodes of the other agents started")
+        models = train_rl() if train_rl is not None else dict(options.rl_models)
+        calls.append(f"RL agents chose with {sorted(models)}")
+        return StageResult("skill transfer (physics)", "done", "ran")
+
+    monkeypatch.setitem(STAGES, "rl", fake_rl)
+    monkeypatch.setitem(STAGES, "skill-transfer", fake_transfer)
+    monkeypatch.setattr(board, "stage_skill_transfer", fake_transfer)
+    options = Options(
+        out=tmp_path, data=None, quick=True, workers=1, stages=("rl", "skill-transfer"),
+        overlap=overlap,
+    )  # fmt: skip
+    results = board.run_leaderboard(options)
+    assert [r.name for r in results] == ["RL baselines", "skill transfer (physics)"]
+    first = ["episodes of the other agents started", "rl"] if overlap else [
+        "rl", "episodes of the other agents started"
+    ]  # fmt: skip
+    assert calls == [*first, "RL agents chose with ['ppo:0']"]
+    payload = json.loads((tmp_path / "leaderboard.json").read_text())
+    assert payload["overlap"] is overlap and payload["backend"]["backend"] == "pool"
+    rl, transfer = results
+    if overlap:  # the RL stage's span lies inside the skill-transfer stage's
+        assert transfer.started <= rl.started
+        assert rl.started + rl.seconds <= transfer.started + transfer.seconds + 0.1
