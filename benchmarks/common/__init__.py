@@ -5,6 +5,8 @@
   (Markdown, CSV, plot) written beside it.
 * :mod:`~benchmarks.common.cli`: the ``skillkg bench`` conventions (errors exit with code 2,
   comma-separated name lists).
+* :mod:`~benchmarks.common.backends`: where episodes run (the local process pool or Ray),
+  results in the items' order whatever ran them.
 * :mod:`~benchmarks.common.runs`: where a run writes (a run directory under ``runs/`` unless
   ``--out`` is given; never the committed ``results/`` unless asked).
 """

@@ -9,9 +9,12 @@ environment: ``reset(seed=trial_seed, options={"task": ...})`` then ``step(choic
 environment transfers the prior to the task's objects, runs the sequence in MuJoCo and reads
 the goal from the final state.
 
-Episodes that agree in (task, action, reset seed) are played once and shared between agents
-and seeds: the physics environment is deterministic in these three (a tested property), so
-replaying it would only repeat the same simulation. The trial seeds are the same for every
+Each distinct episode is one task on a backend (:mod:`benchmarks.common.backends`: the local
+process pool, or Ray), gathered in the same order whatever ran it
+(:mod:`benchmarks.skill_transfer.episodes` holds the one episode runner). Episodes that agree
+in (task, action, reset seed) are played once and shared between agents and seeds: the
+physics environment is deterministic in these three (a tested property), so replaying it
+would only repeat the same simulation. The trial seeds are the same for every
 agent (common random numbers), so agents are compared on the same randomised worlds.
 
 Figures per agent: action-sequence accuracy and execution accuracy (over template x trial;
