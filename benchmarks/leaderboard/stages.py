@@ -11,7 +11,8 @@ query benchmark (embedded, RDF, and Neo4j when a server answers), link predictio
 (make-drink, and SkillKG's paper and leakage-free splits), the RL baselines (trained with
 symbolic execution), skill transfer executed in physics (every agent, the RL stage's models
 included, through ``gym.make``; the scripted oracle beside it) and the environment speed
-(symbolic and physics).
+(symbolic and physics), then the knowledge-update stages: extraction from how-to text and
+entity alignment (:mod:`benchmarks.leaderboard.update_stages`).
 """
 
 from __future__ import annotations
@@ -365,4 +366,13 @@ STAGES: dict[str, Callable[[Options], StageResult]] = {
     "rl": stage_rl,
     "skill-transfer": stage_skill_transfer,
     "env-speed": stage_env_speed,
+    "extraction": lambda options: _update_stage("stage_extraction", options),
+    "alignment": lambda options: _update_stage("stage_alignment", options),
 }
+
+
+def _update_stage(name: str, options: Options) -> StageResult:
+    """Run a knowledge-update stage (:mod:`benchmarks.leaderboard.update_stages`)."""
+    from benchmarks.leaderboard import update_stages
+
+    return getattr(update_stages, name)(options)

@@ -34,6 +34,7 @@ def test_quick_leaderboard(skillkg_root: Path, tmp_path: Path) -> None:
     assert "| environment speed | done |" in page
     assert "| skill transfer (physics) | done |" in page
     assert "| RL baselines | done |" in page
+    assert "| extraction | done |" in page and "| alignment | done |" in page
     assert "Make_Coffee_a" in page and "100.00%" in page
     stages = {s["name"]: s for s in json.loads((out / "leaderboard.json").read_text())["stages"]}
     assert stages["make-drink knowledge"]["data"]["templates"] == 36
@@ -68,6 +69,10 @@ def test_quick_leaderboard(skillkg_root: Path, tmp_path: Path) -> None:
     for suffix in (".md", ".csv", ".png"):
         assert (out / "skill_transfer" / "physics").with_suffix(suffix).exists()
     assert (out / "leaderboard.csv").exists()
+    for name in ("extraction", "alignment"):  # the knowledge-update stages' reports
+        assert {p.suffix for p in (out / name).iterdir()} >= {".json", ".md", ".png"}
+    assert stages["extraction"]["data"]["make_drink"]["rules"]["exact"] == 36
+    assert "gold_f1" in stages["alignment"]["data"]["goals"]
 
 
 def test_leaderboard_without_skillkg_skips_it(
