@@ -17,6 +17,7 @@ export PYOPENGL_PLATFORM ?= egl
 .PHONY: venv leaderboard test lint format clean-venv
 
 venv:
+	@bash .ci/system_deps.sh
 	@$(PYTHON) .ci/make_venv.py --cache "$(SKILLKG_CACHE)" --venv $(VENV)
 
 # The full leaderboard, written into the committed reference results (results/); a quick
@@ -26,11 +27,10 @@ leaderboard: venv
 
 # The tests marked `neo4j` / `sparql` need the Neo4j and SPARQL test servers: `make test`
 # starts each when none is running (and stops it again afterwards); .ci/run starts and stops
-# them itself. WordNet comes from Debian's wordnet-base (.ci/run installs it).
+# them itself. WordNet comes from Debian's wordnet-base (`make venv` installs it when missing).
 test: venv
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	@[ -f /usr/share/wordnet/data.noun ] || { echo "WordNet missing: apt-get install wordnet-base"; exit 1; }
 	@started=0; sparql=0; \
 	if ! $(BIN)/python -m kg.neo4j_server status >/dev/null 2>&1; then \
 		$(BIN)/python -m kg.neo4j_server start >/dev/null && started=1 || exit 1; \
