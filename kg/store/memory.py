@@ -123,15 +123,8 @@ class MemoryStore(KnowledgeBase):
 
     def stats(self) -> KBStats:
         """Return counts per layer, knowledge type and relation."""
-        layers = Counter(entity.layer.value for entity in self._entities.values())
-        ktypes = Counter(entity.ktype.value for entity in self._entities.values())
-        return KBStats(
-            entities=len(self._entities),
-            triples=len(self._triples),
-            by_layer={layer.value: layers.get(layer.value, 0) for layer in Layer},
-            by_ktype={ktype.value: ktypes.get(ktype.value, 0) for ktype in KnowledgeType},
-            by_relation=dict(sorted((r, c) for r, c in self._relation_counts.items() if c)),
-        )
+        kinds = Counter((e.layer.value, e.ktype.value) for e in self._entities.values())
+        return KBStats.count(((*kind, n) for kind, n in kinds.items()), self._relation_counts)
 
     # ---------------------------------------------------------------- queries
     def neighbours(

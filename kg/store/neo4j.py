@@ -271,19 +271,9 @@ class Neo4jStore(Neo4jClient, KnowledgeBase):
 
     def stats(self) -> KBStats:
         """Return counts per layer, knowledge type and relation."""
-        layers = {layer.value: 0 for layer in Layer}
-        ktypes = {ktype.value: 0 for ktype in KnowledgeType}
-        for row in self._read(cypher.COUNT_BY_TYPE):
-            layers[row["layer"]] += row["c"]
-            ktypes[row["ktype"]] += row["c"]
+        kinds = [(r["layer"], r["ktype"], r["c"]) for r in self._read(cypher.COUNT_BY_TYPE)]
         relations = {row["relation"]: row["c"] for row in self._read(cypher.COUNT_BY_RELATION)}
-        return KBStats(
-            entities=sum(layers.values()),
-            triples=sum(relations.values()),
-            by_layer=layers,
-            by_ktype=ktypes,
-            by_relation=dict(sorted((r, c) for r, c in relations.items() if c)),
-        )
+        return KBStats.count(kinds, relations)
 
     # ---------------------------------------------------------------- queries
     def neighbours(

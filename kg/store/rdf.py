@@ -246,17 +246,9 @@ class RdfStore(KnowledgeBase):
 
     def stats(self) -> KBStats:
         """Return counts per layer, knowledge type and relation."""
-        entities = self.entities()
-        layers = Counter(e.layer.value for e in entities)
-        ktypes = Counter(e.ktype.value for e in entities)
+        kinds = Counter((e.layer.value, e.ktype.value) for e in self.entities())
         relations = Counter(t.relation for t in self._triples(None))
-        return KBStats(
-            entities=len(entities),
-            triples=sum(relations.values()),
-            by_layer={layer.value: layers.get(layer.value, 0) for layer in Layer},
-            by_ktype={kt.value: ktypes.get(kt.value, 0) for kt in KnowledgeType},
-            by_relation=dict(sorted(relations.items())),
-        )
+        return KBStats.count(((*kind, n) for kind, n in kinds.items()), relations)
 
     # ---------------------------------------------------------------- queries
     def neighbours(

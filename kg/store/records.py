@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import Literal, NamedTuple, Union
@@ -240,6 +240,27 @@ class KBStats:
     by_layer: Mapping[str, int]
     by_ktype: Mapping[str, int]
     by_relation: Mapping[str, int]
+
+    @classmethod
+    def count(cls, kinds: Iterable[tuple[str, str, int]], relations: Mapping[str, int]) -> KBStats:
+        """The statistics of a store from its counts, whatever the backend computed them with.
+
+        Args:
+            kinds: ``(layer, knowledge type, entities)`` rows (a pair may come more than once).
+            relations: Triples per relation (relations counted 0 are left out).
+        """
+        layers = {layer.value: 0 for layer in Layer}
+        ktypes = {ktype.value: 0 for ktype in KnowledgeType}
+        for layer, ktype, number in kinds:
+            layers[layer] += number
+            ktypes[ktype] += number
+        return cls(
+            entities=sum(layers.values()),
+            triples=sum(relations.values()),
+            by_layer=layers,
+            by_ktype=ktypes,
+            by_relation=dict(sorted((r, c) for r, c in relations.items() if c)),
+        )
 
     def as_dict(self) -> dict[str, object]:
         """A JSON-serialisable form."""

@@ -233,20 +233,10 @@ class SqliteStore(KnowledgeBase):
 
     def stats(self) -> KBStats:
         """Return counts per layer, knowledge type and relation."""
-        layers = {layer.value: 0 for layer in Layer}
-        ktypes = {ktype.value: 0 for ktype in KnowledgeType}
         with self._reading():
-            for layer, ktype, count in self._all(sql.COUNT_BY_TYPE):
-                layers[layer] += count
-                ktypes[ktype] += count
+            kinds = list(self._all(sql.COUNT_BY_TYPE))
             relations = dict(self._all(sql.COUNT_BY_RELATION))
-        return KBStats(
-            entities=sum(layers.values()),
-            triples=sum(relations.values()),
-            by_layer=layers,
-            by_ktype=ktypes,
-            by_relation=dict(sorted((r, c) for r, c in relations.items() if c)),
-        )
+        return KBStats.count(kinds, relations)
 
     # ---------------------------------------------------------------- queries
     def neighbours(
