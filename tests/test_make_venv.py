@@ -61,20 +61,27 @@ def test_two_clones_each_run_their_own_tree(tmp_path: Path) -> None:
     for clone in clones:
         _copy_tree(clone)
         (clone / "kg" / "_which_clone.py").write_text(f"NAME = {clone.name!r}\n")
+    # Each clone on its own: a PYTHONPATH (a worktree under test) would shadow its code.
+    env = {key: value for key, value in os.environ.items() if key != "PYTHONPATH"}
     for clone in clones:  # built one after the other, as two developers would
         subprocess.run(
             [sys.executable, ".ci/make_venv.py", "--cache", str(_cache())],
-            cwd=clone, check=True, capture_output=True, timeout=600,
+            cwd=clone, check=True, capture_output=True, timeout=600, env=env,
         )  # fmt: skip
     for clone in clones:
         python = clone / ".venv" / "bin" / "python"
         code = "import kg, kg._which_clone as w; print(kg.__file__); print(w.NAME)"
-        out = subprocess.run([python, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+        out = subprocess.run(
+            [python, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env
+        )
         assert out.returncode == 0, out.stderr
         where, name = out.stdout.split()
         assert Path(where).is_relative_to(clone) and name == clone.name
         pytest_version = subprocess.run(
-            [clone / ".venv" / "bin" / "pytest", "--version"], capture_output=True, text=True
+            [clone / ".venv" / "bin" / "pytest", "--version"],
+            capture_output=True,
+            text=True,
+            env=env,
         )
         assert pytest_version.returncode == 0, pytest_version.stderr
         skillkg = (clone / ".venv" / "bin" / "skillkg").read_text().splitlines()[0]
