@@ -278,14 +278,14 @@ def wordnet_nquads(wordnet_path: Path | None = None) -> bytes:
     kind, label = f"<{RDF_TYPE}>", f"<{RDFS_LABEL}>"
     synset_class, hyper, gloss = (f"<{WN}{k}>" for k in ("Synset", "hypernym", "gloss"))
     lines: list[str] = []
-    for offset, synset in wn.synsets.items():
-        node = f"<{WN}synset-n-{offset}>"
+    for synset in wn.iter_synsets("n"):
+        node = f"<{WN}synset-n-{synset.id}>"
         lines.append(f"{node} {kind} {synset_class} {graph} .")
         lines.extend(
             f"{node} {label} {_nq_literal(lemma.replace('_', ' '))} {graph} ."
             for lemma in synset.lemmas
         )
-        lines.extend(f"{node} {hyper} <{WN}synset-n-{t}> {graph} ." for t in synset.hypernyms)
+        lines.extend(f"{node} {hyper} <{WN}synset-n-{t:08d}> {graph} ." for t in synset.hypernyms)
         lines.append(f"{node} {gloss} {_nq_literal(synset.gloss, None)} {graph} .")
     return ("\n".join(lines) + "\n").encode("utf-8")
 

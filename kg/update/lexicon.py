@@ -5,7 +5,7 @@ relations they may express, the verb table) and answers the word-level questions
 (:mod:`kg.update.text`) and the grounding (:mod:`kg.update.ground`) ask: can this word be a
 verb, a noun, a measure; what is its lemma. Lemmas come from ``lemminflect`` (its dictionary
 ships in the wheel), parts of speech from lemminflect and WordNet (Debian's ``wordnet-base``,
-:mod:`kg.update.wordnet`); without WordNet the lexicon still works, with fewer synonyms.
+:mod:`kg.wordnet`); without WordNet the lexicon still works, with fewer synonyms.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from importlib import resources
 from pathlib import Path
 
 from kg.errors import DataFormatError
-from kg.update.wordnet import WordNet, default_wordnet
+from kg.wordnet import WordNet, default_wordnet
 
 _NUMBER = re.compile(r"^(\d+([.,/]\d+)?|\d+/\d+|½|¼|¾)$")
 NUMBER_WORDS = frozenset(

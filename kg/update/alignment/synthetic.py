@@ -80,11 +80,11 @@ class TwoViews:
     stats: dict[str, int]
 
 
-def _synonyms(wn: WordNet, word: str) -> list[str]:
-    """Other lemmas of the first two senses of ``word`` (single words only, sorted)."""
-    bases = wn.morphy(word)
+def _synonyms(wn: WordNet, word: str, pos: str) -> list[str]:
+    """Other lemmas of the first two senses of ``word`` as ``pos`` (single words, sorted)."""
+    bases = wn.morphy(word, pos)
     out: set[str] = set()
-    for synset in wn.lemma_synsets(bases[0])[:2] if bases else ():
+    for synset in wn.synsets(bases[0], pos)[:2] if bases else ():
         out.update(lemma for lemma in synset.lemmas if lemma != bases[0] and "_" not in lemma)
     return sorted(out)
 
@@ -94,12 +94,12 @@ class Renamer:
 
     def __init__(self, config: SyntheticConfig, rng: np.random.Generator) -> None:
         self.config, self.rng = config, rng
-        self.nouns, self.verbs = load_wordnet(), load_wordnet(pos="verb")
+        self.wordnet = load_wordnet()
 
-    def _word(self, word: str, wn: WordNet) -> str:
+    def _word(self, word: str, pos: str) -> str:
         low = word.lower()
         if self.rng.random() < self.config.synonym:
-            pool = _synonyms(wn, low)
+            pool = _synonyms(self.wordnet, low, pos)
             if pool:
                 new = pool[int(self.rng.integers(len(pool)))]
                 return new.capitalize() if word[:1].isupper() else new
@@ -107,7 +107,7 @@ class Renamer:
 
     def _flip_number(self, word: str) -> str:
         """A plural's singular (WordNet's morphy), else the English plural of ``word``."""
-        bases = self.nouns.morphy(word)
+        bases = self.wordnet.morphy(word, "n")
         if bases and bases[0] != word.lower():
             return bases[0]
         if word.endswith(("s", "x", "z", "ch", "sh")):
@@ -122,20 +122,18 @@ class Renamer:
         parsed = parse_name(name) if suffix == ".a" else None
         if parsed is not None and parsed.identifier is not None:  # template action
             digest = "".join(_HASH_CHARS[i] for i in self.rng.integers(len(_HASH_CHARS), size=6))
-            verb = "_".join(self._word(w, self.verbs) for w in parsed.stem.split("_"))
+            verb = "_".join(self._word(w, "v") for w in parsed.stem.split("_"))
             return f"{verb}_{digest}{suffix}"
         words = stem.split("_")
-        wn = self.verbs if suffix == ".a" else self.nouns
+        pos = "v" if suffix == ".a" else "n"
         if suffix == ".t":  # task: a verb, then nouns
-            words = [self._word(words[0], self.verbs)] + [
-                self._word(w, self.nouns) for w in words[1:]
-            ]
+            words = [self._word(words[0], "v")] + [self._word(w, "n") for w in words[1:]]
         else:
-            whole = _synonyms(wn, stem) if len(words) > 1 else []
+            whole = _synonyms(self.wordnet, stem, pos) if len(words) > 1 else []
             if whole and self.rng.random() < self.config.synonym:
                 words = whole[int(self.rng.integers(len(whole)))].split("_")
             else:
-                words = [self._word(w, wn) for w in words]
+                words = [self._word(w, pos) for w in words]
         if suffix == ".o" and self.rng.random() < self.config.plural:
             words[-1] = self._flip_number(words[-1])
         if len(words) > 1 and self.rng.random() < self.config.drop:

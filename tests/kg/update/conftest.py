@@ -32,7 +32,7 @@ def wordnet():
     """The installed WordNet; fails in CI (``.ci/run`` installs it), skips elsewhere."""
     import os
 
-    from kg.update.wordnet import default_wordnet
+    from kg.wordnet import default_wordnet
 
     found = default_wordnet()
     if found is None:
