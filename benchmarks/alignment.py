@@ -1,4 +1,4 @@
-"""Entity-alignment benchmark: string similarity, LINE-BFS distance and their combination.
+"""Entity-alignment benchmark: string, LINE-BFS, their mix, and the knowledge aligner.
 
 ``skillkg bench alignment --out results/alignment/alignment.json`` runs, for each seed,
 
@@ -9,7 +9,11 @@
   rows, numbers on its ``test`` rows.
 
 Selected on validation data only, per seed: the LINE-BFS depth (``--depths``, by Hits@1), the
-combination's string weight (:data:`WEIGHTS`, by Hits@1) and each method's threshold (by F1).
+combination's string weight (:data:`WEIGHTS`, by Hits@1), each method's threshold (by F1) and,
+for the knowledge aligner (:mod:`kg.update.alignment.knowledge`), its weights (a conditional
+logit fitted on the validation queries), its L2 strength and threshold (5-fold
+cross-validation over validation queries: lowest out-of-fold loss, then the best out-of-fold
+F1) and whether it weighs LINE-BFS (only if that lowers the out-of-fold loss).
 Reported on the held-out part: Hits@1, Hits@10, MRR of the counterpart's rank, and precision,
 recall and F1 of the threshold rule at the selected threshold, plus the whole curve (its
 maximum is shown as an oracle, never used as a result). Mean +- std over seeds; string
@@ -27,6 +31,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 if TYPE_CHECKING:
+    from kg.update.alignment.lexical import NameReader
     from kg.update.alignment.scorers import Scores
     from kg.update.alignment.task import AlignmentTask
 
@@ -38,12 +43,18 @@ DEPTHS: tuple[int, ...] = (1, 2)
 #: dim 128 / 256 and 1M / 2M / 3M samples (Hits@1 0.339 at dim 128, 1M; 0.413 at dim 256, 2M).
 LINE_BFS: dict[str, int] = {"dim": 256, "samples": 2_000_000}
 #: The methods, in table order.
-METHODS: tuple[str, ...] = ("string", "line-bfs", "combined")
+METHODS: tuple[str, ...] = ("string", "line-bfs", "combined", "knowledge")
+#: What ``quick=True`` (the leaderboard's ``--quick``) changes: one seed, one depth, a small
+#: LINE-BFS (a smoke test of every part, not a result).
+QUICK: dict[str, Any] = {"seeds": 1, "depths": (1,), "line_bfs": {"dim": 64, "samples": 200_000}}
 #: Goals of issue 14: Hits@1 margin on the synthetic benchmark, F1 on the gold set.
 GOAL_MARGIN = 0.10
 GOAL_GOLD_F1 = 0.80
 RANK_KEYS = ("hits_at_1", "hits_at_10", "mrr")
 DECISION_KEYS = ("precision", "recall", "f1", "threshold")
+#: The same on the validation part (in-sample for the threshold; the knowledge aligner's are
+#: out-of-fold: each validation query scored by a model fitted without it).
+VALID_KEYS = ("valid_precision", "valid_recall", "valid_f1", "valid_hits_at_1")
 
 
 def _summary(values: Sequence[float]) -> dict[str, Any]:
@@ -64,7 +75,9 @@ def _evaluate_pair(
         threshold_curve,
     )
 
-    chosen = select_threshold(threshold_curve(valid_scores.similarity, valid.target_index()))
+    valid_targets = valid.target_index()
+    chosen = select_threshold(threshold_curve(valid_scores.similarity, valid_targets))
+    valid_hits = rank_metrics(valid_scores.similarity, valid_targets)["hits_at_1"]
     targets = test.target_index()
     ranks = rank_metrics(test_scores.similarity, targets)
     decision = decide(test_scores.similarity, targets, chosen.threshold)
@@ -75,9 +88,50 @@ def _evaluate_pair(
         "recall": decision.recall,
         "f1": decision.f1,
         "threshold": chosen.threshold,
+        "valid_precision": chosen.precision,
+        "valid_recall": chosen.recall,
         "valid_f1": chosen.f1,
+        "valid_hits_at_1": valid_hits,
         "oracle_f1": max(d.f1 for d in curve),
         "curve": curve_table(curve),
+    }
+
+
+def _knowledge(
+    valid: AlignmentTask,
+    test: AlignmentTask,
+    seed: int,
+    e_valid: Scores,
+    e_test: Scores,
+    reader: NameReader,
+) -> dict[str, Any]:
+    """The knowledge aligner: fitted and selected on ``valid`` (cross-validated), scored on test."""
+    from kg.update.alignment.knowledge import (
+        FEATURES,
+        feature_matrices,
+        knowledge_scores,
+        select_model,
+    )
+    from kg.update.alignment.scorers import Scores
+
+    begin = time.perf_counter()
+    f_valid = feature_matrices(valid, reader, e_valid)
+    f_test = feature_matrices(test, reader, e_test)
+    present = [f for f in FEATURES if f in f_valid and f_valid[f].any()]  # e.g. no descriptions
+    options = {
+        use: select_model(valid, f_valid, [f for f in present if use or f != "line-bfs"], seed=seed)
+        for use in (False, True)
+    }
+    loss = {use: sel.cv[f"{sel.model.l2:g}"]["loss"] for use, sel in options.items()}
+    chosen = options[loss[True] < loss[False]]
+    assert chosen.out_of_fold is not None
+    oof = Scores("knowledge", chosen.out_of_fold)
+    scores = knowledge_scores(test, chosen.model, f_test)
+    return _evaluate_pair(valid, test, oof, scores) | {
+        "model": chosen.model.as_dict(),
+        "line_bfs_used": chosen.model.uses_line_bfs,
+        "cv": {"with_line_bfs": options[True].cv, "without_line_bfs": options[False].cv},
+        "fit_s": time.perf_counter() - begin,
     }
 
 
@@ -87,6 +141,7 @@ def _one_split(
     seed: int,
     depths: Sequence[int],
     line_bfs: dict[str, Any],
+    reader: NameReader,
 ) -> dict[str, Any]:
     """Every method on one (valid, test) pair of tasks sharing a graph; selection on valid."""
     from kg.embedding.line_bfs import LineBFSConfig
@@ -122,6 +177,7 @@ def _one_split(
     out["combined"] = _evaluate_pair(
         valid, test, combine(s_valid, e_valid, weight), combine(s_test, e_test, weight)
     ) | {"depth": depth, "weight": weight}
+    out["knowledge"] = _knowledge(valid, test, seed, e_valid, e_test, reader) | {"depth": depth}
     return out
 
 
@@ -131,31 +187,14 @@ def _aggregate(per_seed: list[dict[str, Any]]) -> dict[str, Any]:
         rows = [run[method] for run in per_seed]
         entry = {k: _summary([r[k] for r in rows]) for k in (*RANK_KEYS, *DECISION_KEYS)}
         entry["oracle_f1"] = _summary([r["oracle_f1"] for r in rows])
-        entry["valid_f1"] = _summary([r["valid_f1"] for r in rows])
-        for extra in ("depth", "weight"):
+        for key in VALID_KEYS:
+            entry[key] = _summary([r[key] for r in rows])
+        for extra in ("depth", "weight", "model", "line_bfs_used", "cv"):
             if extra in rows[0]:
-                entry[extra] = [r[extra] for r in rows]
+                entry[extra if extra != "model" else "models"] = [r[extra] for r in rows]
         entry["curve_seed0"] = rows[0]["curve"]
         methods[method] = entry
     return methods
-
-
-def _skillkg(
-    data: Path | None,
-) -> tuple[list[tuple[str, str, str]], list[tuple[str, str, str]], set[str], str]:
-    from kg.datasets import load_skillkg
-    from kg.sparql_server.dataset import construction_dir, read_names, read_triples
-
-    loaded = load_skillkg(data, variant="meta")
-    kb = loaded.to_knowledge_base()
-    triples = [(t.head, t.relation, t.tail) for t in kb.triples()]
-    root = construction_dir(Path(loaded.path).parent)
-    external = read_triples(root / "first_search" / "db_triple_list.txt")[0]
-    second = root / "second_search" / "db_triple_list2.txt"
-    if second.is_file():
-        external += read_triples(second)[0]
-    missed = set(read_names(root / "first_search" / "obj_not_in_wiki.txt"))
-    return triples, external, missed, str(loaded.path)
 
 
 def run(
@@ -165,24 +204,39 @@ def run(
     line_bfs: dict[str, Any] | None = None,
     synthetic: dict[str, float] | None = None,
     progress: Callable[[str], None] = lambda _: None,
+    quick: bool = False,
 ) -> dict[str, Any]:
     """Runs both alignment benchmarks and returns the report (see the module docstring).
 
+    The leaderboard's entry point. Cost on 2 shared CPU cores: about 25 min with the defaults
+    (3 seeds, two LINE-BFS depths of 2M samples each per task and seed: LINE-BFS is 90 % of
+    it); ``quick=True`` about 2 min.
+
     Args:
-        seeds: Seeds ``0 .. seeds-1`` (views, splits and LINE-BFS).
+        seeds: Seeds ``0 .. seeds-1`` (views, splits, LINE-BFS, cross-validation folds).
         data: SkillKG data root (default ``$SKILLKG_DATA``).
         depths: LINE-BFS depths to select from on validation data.
         line_bfs: Other :class:`~kg.embedding.line_bfs.LineBFSConfig` fields (e.g. a smaller
             ``samples`` for a quick run).
         synthetic: :class:`~kg.update.alignment.synthetic.SyntheticConfig` fields.
         progress: Receives one line per finished step.
+        quick: Overrides seeds, depths and LINE-BFS size with :data:`QUICK` (a smoke test).
+
+    Raises:
+        DataNotFoundError: The SkillKG data is not found.
+        WordNetError: WordNet is not installed.
     """
     import torch
 
     from benchmarks.common.machine import machine_info
-    from kg.update.alignment.gold import gold_task, load_gold
+    from kg.update.alignment.gold import gold_task, load_gold, load_gold_sources
+    from kg.update.alignment.lexical import NameReader
     from kg.update.alignment.synthetic import SyntheticConfig, two_views
+    from kg.wordnet import load_wordnet
 
+    if quick:
+        seeds, depths = QUICK["seeds"], QUICK["depths"]
+        line_bfs = dict(line_bfs or {}) | QUICK["line_bfs"]
     if seeds < 1:
         raise ValueError(f"seeds must be >= 1, got {seeds}")
     if not depths or any(d < 1 for d in depths):
@@ -191,30 +245,40 @@ def run(
     line_bfs = LINE_BFS | dict(line_bfs or {})
     syn_config = SyntheticConfig(**(synthetic or {}))
     begin = time.perf_counter()
-    triples, external, missed, path = _skillkg(data)
+    sources = load_gold_sources(data)
+    reader = NameReader(load_wordnet())
     gold = load_gold()
-    dev = gold_task(triples, external, missed, gold, "dev")
-    test = gold_task(triples, external, missed, gold, "test")
+    dev, test = (
+        gold_task(
+            sources.kb_triples,
+            sources.external_triples,
+            sources.missed,
+            gold,
+            split,
+            sources.descriptions,
+        )
+        for split in ("dev", "test")
+    )
     syn_runs, gold_runs, views = [], [], []
     for seed in range(seeds):
-        tv = two_views(triples, seed, syn_config)
+        tv = two_views(sources.kb_triples, seed, syn_config)
         views.append(tv.stats | {"renamed": tv.renamed})
-        syn_runs.append(_one_split(tv.valid, tv.test, seed, depths, line_bfs))
+        syn_runs.append(_one_split(tv.valid, tv.test, seed, depths, line_bfs, reader))
         progress(f"seed {seed}: synthetic done ({time.perf_counter() - begin:.0f} s)")
-        gold_runs.append(_one_split(dev, test, seed, depths, line_bfs))
+        gold_runs.append(_one_split(dev, test, seed, depths, line_bfs, reader))
         progress(f"seed {seed}: gold done ({time.perf_counter() - begin:.0f} s)")
     syn, gold_methods = _aggregate(syn_runs), _aggregate(gold_runs)
     margins = {
         m: _summary([a[m]["hits_at_1"] - a["string"]["hits_at_1"] for a in syn_runs])
-        for m in ("line-bfs", "combined")
+        for m in METHODS[1:]
     }
     # the method of the gold goal (and of fusion's defaults) is chosen by its dev F1
     best_gold = max(METHODS, key=lambda m: gold_methods[m]["valid_f1"]["mean"])
-    chosen = gold_methods[best_gold]
     return {
         "benchmark": "alignment",
+        "quick": quick,
         "seeds": list(range(seeds)),
-        "data": path,
+        "data": sources.path,
         "machine": machine_info(),
         "seconds": time.perf_counter() - begin,
         "line_bfs": line_bfs | {"depths": list(depths)},
@@ -239,10 +303,8 @@ def run(
         "goals": {
             "synthetic_hits_at_1_margin": {
                 "goal": GOAL_MARGIN,
-                "line-bfs": margins["line-bfs"],
-                "combined": margins["combined"],
-                "met_line_bfs": margins["line-bfs"]["mean"] >= GOAL_MARGIN,
-                "met_combined": margins["combined"]["mean"] >= GOAL_MARGIN,
+                **margins,
+                **{f"met_{m}": margins[m]["mean"] >= GOAL_MARGIN for m in METHODS[1:]},
             },
             "gold_f1": {
                 "goal": GOAL_GOLD_F1,
@@ -252,14 +314,23 @@ def run(
                 "met": gold_methods[best_gold]["f1"]["mean"] >= GOAL_GOLD_F1,
             },
         },
-        "fusion_defaults": {
-            "method": best_gold,
-            "threshold": round(chosen["threshold"]["mean"], 2),
-            "weight": statistics.mode(chosen["weight"]) if "weight" in chosen else None,
-            "depth": statistics.mode(chosen["depth"]) if "depth" in chosen else None,
-            "selected_on": "gold dev rows (method by dev F1, then its selections)",
-        },
+        "fusion_defaults": _fusion_defaults(best_gold, gold_methods[best_gold]),
     }
+
+
+def _fusion_defaults(method: str, chosen: dict[str, Any]) -> dict[str, Any]:
+    """What fusion uses by default: the gold-dev choice (seed 0's model for ``knowledge``)."""
+    out = {
+        "method": method,
+        "threshold": round(chosen["threshold"]["mean"], 2),
+        "weight": statistics.mode(chosen["weight"]) if "weight" in chosen else None,
+        "depth": statistics.mode(chosen["depth"]) if "depth" in chosen else None,
+        "selected_on": "gold dev rows (method by dev F1, then its selections)",
+    }
+    if "models" in chosen:
+        out["model"] = chosen["models"][0]
+        out["threshold"] = round(chosen["models"][0]["threshold"], 2)
+    return out
 
 
 def command(
@@ -274,8 +345,11 @@ def command(
         Path | None,
         typer.Option(help="JSON report (.md and .png beside); default: print only."),
     ] = None,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="1 seed, depth 1, small LINE-BFS (a smoke test).")
+    ] = False,
 ) -> None:
-    """Align SkillKG names: synthetic two views and the hand-checked gold set (3 methods)."""
+    """Align SkillKG names: synthetic two views and the hand-checked gold set (4 methods)."""
     from benchmarks.alignment_report import markdown, plot
     from benchmarks.common.cli import fail, names, run_or_exit
     from benchmarks.common.report import write_report
@@ -284,12 +358,28 @@ def command(
         chosen = tuple(int(d) for d in names(depths, "--depths"))
     except ValueError as e:
         raise fail(f"--depths takes comma-separated integers, got {depths!r}") from e
+    from benchmarks.common.runs import is_reference
+
+    if quick and out is not None and is_reference(out):
+        raise fail("--quick is a smoke test: it must not write into results/ (another --out)")
     report = run_or_exit(
-        run, seeds, data, chosen, {"samples": samples, "dim": dim}, None, progress=typer.echo
+        run,
+        seeds,
+        data,
+        chosen,
+        {"samples": samples, "dim": dim},
+        None,
+        progress=typer.echo,
+        quick=quick,
     )
     report["command"] = (
-        f"skillkg bench alignment --seeds {seeds} --depths {depths} --samples {samples} "
-        f"--dim {dim}" + (f" --out {out}" if out else "")
+        "skillkg bench alignment "
+        + (
+            "--quick"
+            if quick
+            else f"--seeds {seeds} --depths {depths} --samples {samples} --dim {dim}"
+        )
+        + (f" --out {out}" if out else "")
     )
     table = markdown(report)
     typer.echo(table)

@@ -15,8 +15,9 @@ def _pm(entry: dict[str, Any], scale: float = 1.0) -> str:
 def _table(section: dict[str, Any], held_out: str) -> list[str]:
     lines = [
         f"| method | Hits@1 | Hits@10 | MRR | P | R | F1 (threshold from {held_out}) "
-        "| threshold | oracle F1 | selected |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        f"| threshold | oracle F1 | {held_out} Hits@1 | {held_out} P | {held_out} R "
+        f"| {held_out} F1 | selected |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for method in METHODS:
         m = section["methods"][method]
@@ -25,10 +26,18 @@ def _table(section: dict[str, Any], held_out: str) -> list[str]:
             chosen.append(f"depth {','.join(map(str, m['depth']))}")
         if "weight" in m:
             chosen.append(f"w {','.join(f'{w:g}' for w in m['weight'])}")
+        if "models" in m:
+            strengths = ",".join(format(model["l2"], "g") for model in m["models"])
+            chosen.append(f"L2 {strengths}")
+            chosen.append(
+                "LINE-BFS " + ",".join("used" if u else "not used" for u in m["line_bfs_used"])
+            )
         lines.append(
             f"| {method} | {_pm(m['hits_at_1'])} | {_pm(m['hits_at_10'])} | {_pm(m['mrr'])} "
             f"| {_pm(m['precision'])} | {_pm(m['recall'])} | {_pm(m['f1'])} "
-            f"| {_pm(m['threshold'])} | {_pm(m['oracle_f1'])} | {'; '.join(chosen) or '-'} |"
+            f"| {_pm(m['threshold'])} | {_pm(m['oracle_f1'])} | {_pm(m['valid_hits_at_1'])} "
+            f"| {_pm(m['valid_precision'])} | {_pm(m['valid_recall'])} | {_pm(m['valid_f1'])} "
+            f"| {'; '.join(chosen) or '-'} |"
         )
     return lines
 
@@ -52,7 +61,8 @@ def markdown(report: dict[str, Any]) -> str:
         "",
         f"Seeds {report['seeds']}; {report['seconds']:.0f} s on {report['machine']['cpus']} "
         f"CPUs ({report['machine']['processor']}). Selection (LINE-BFS depth, weight, "
-        "threshold) on validation data only; numbers on the held-out part, mean ± std over "
+        "threshold; the knowledge aligner's weights, L2 and threshold by cross-validation) on "
+        "validation data only; numbers on the held-out part, mean ± std over "
         "seeds. *Oracle F1* is the curve's maximum on the held-out part (not a result).",
         "",
         "## Synthetic two views (SkillKG-meta; test split)",
@@ -75,9 +85,12 @@ def markdown(report: dict[str, Any]) -> str:
         "",
         "## Goals",
         "",
-        f"- Synthetic Hits@1 above string similarity by >= {margin['goal']:.2f}: LINE-BFS "
-        f"{_pm(margin['line-bfs'])} ({'met' if margin['met_line_bfs'] else 'NOT met'}), "
-        f"combined {_pm(margin['combined'])} ({'met' if margin['met_combined'] else 'NOT met'}).",
+        f"- Synthetic Hits@1 above string similarity by >= {margin['goal']:.2f}: "
+        + ", ".join(
+            f"{m} {_pm(margin[m])} ({'met' if margin[f'met_{m}'] else 'NOT met'})"
+            for m in METHODS[1:]
+        )
+        + ".",
         f"- Gold F1 >= {f1['goal']:.2f} (at the dev-selected threshold; method chosen by dev "
         f"F1): {f1['best_method']} {_pm(f1['f1'])} ({'met' if f1['met'] else 'NOT met'}).",
         "",
@@ -95,7 +108,12 @@ def plot(report: dict[str, Any], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
-    colours = {"string": "tab:gray", "line-bfs": "tab:blue", "combined": "tab:red"}
+    colours = {
+        "string": "tab:gray",
+        "line-bfs": "tab:blue",
+        "combined": "tab:red",
+        "knowledge": "tab:green",
+    }
     for ax, key, title in (
         (axes[0], "synthetic", "synthetic two views (test)"),
         (axes[1], "gold", "hand-checked gold (test)"),
@@ -109,7 +127,7 @@ def plot(report: dict[str, Any], path: Path) -> Path:
             ax.plot(curve["threshold"], curve["recall"], color=colour, ls="--", lw=1)
             ax.axvline(m["threshold"]["values"][0], color=colour, lw=0.8, alpha=0.5)
         ax.set_title(title)
-        ax.set_xlabel("similarity threshold (LINE-BFS: 1 - D / D_max)")
+        ax.set_xlabel("similarity threshold (LINE-BFS: 1 - D / D_max; knowledge: sigmoid)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("F1 (solid), precision (dotted), recall (dashed)")
     axes[1].legend(loc="upper right", fontsize=8)

@@ -113,6 +113,28 @@ def read_descriptions(path: Path) -> dict[str, str]:
     return out
 
 
+def read_abstracts(root: Path) -> dict[str, str]:
+    """Name -> the abstract the endpoint serves (``dbo:abstract``), from a construction folder.
+
+    ``obj_desc.txt`` of both searches, else ``descs_final.txt`` for names that string matching
+    found with a description (not those of ``obj_not_in_wiki.txt`` or ``obj_no_desc.txt``:
+    their text there was not retrieved from DBpedia).
+    """
+    skip: set[str] = set()
+    for search in ("first_search", "second_search"):
+        for listing in ("obj_not_in_wiki.txt", "obj_no_desc.txt"):
+            skip |= set(read_names(root / search / listing))
+    out: dict[str, str] = {}
+    final = root / "descs_final.txt"
+    if final.is_file():
+        out.update({k: v for k, v in read_descriptions(final).items() if k not in skip})
+    for search in ("first_search", "second_search"):
+        path = root / search / "obj_desc.txt"
+        if path.is_file():
+            out.update(read_descriptions(path))
+    return out
+
+
 def read_names(path: Path) -> list[str]:
     """The non-empty lines of a one-name-per-line file (missing file: empty)."""
     if not path.is_file():
@@ -205,16 +227,7 @@ def dbpedia_quads(data: Path, contents: Contents | None = None) -> Iterator[obje
     missed |= set(read_names(root / "second_search" / "obj_not_in_wiki.txt"))
     no_desc = set(read_names(root / "first_search" / "obj_no_desc.txt"))
     no_desc |= set(read_names(root / "second_search" / "obj_no_desc.txt"))
-    abstracts: dict[str, str] = {}
-    final = root / "descs_final.txt"
-    if final.is_file():
-        abstracts.update(
-            {k: v for k, v in read_descriptions(final).items() if k not in missed | no_desc}
-        )
-    for search in ("first_search", "second_search"):
-        path = root / search / "obj_desc.txt"
-        if path.is_file():
-            abstracts.update(read_descriptions(path))
+    abstracts = read_abstracts(root)
     triples, bad = read_triples(root / "first_search" / "db_triple_list.txt")
     second = root / "second_search" / "db_triple_list2.txt"
     if second.is_file():

@@ -21,11 +21,21 @@ def test_alignment_benchmark_writes_its_report(skillkg_root, tmp_path, one_threa
     assert out.with_suffix(".md").read_text().startswith("# Entity alignment")
     assert out.with_suffix(".png").stat().st_size > 10_000
     for section in ("synthetic", "gold"):
-        for method in ("string", "line-bfs", "combined"):
+        for method in ("string", "line-bfs", "combined", "knowledge"):
             entry = report[section]["methods"][method]
             for key in ("hits_at_1", "hits_at_10", "mrr", "precision", "recall", "f1"):
                 assert 0.0 <= entry[key]["mean"] <= 1.0
+                if key != "mrr" and key != "hits_at_10":
+                    assert 0.0 <= entry[f"valid_{key}"]["mean"] <= 1.0
             assert len(entry["curve_seed0"]["f1"]) == 101
+        knowledge = report[section]["methods"]["knowledge"]
+        model = knowledge["models"][0]
+        assert model["l2"] in (0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0)
+        assert ("line-bfs" in model["features"]) == knowledge["line_bfs_used"][0]
+        assert knowledge["threshold"]["values"][0] == pytest.approx(model["threshold"])
+    gold_model = report["gold"]["methods"]["knowledge"]["models"][0]
+    assert "description" in gold_model["features"]  # the gold task has descriptions
+    assert "description" not in report["synthetic"]["methods"]["knowledge"]["models"][0]["features"]
     assert report["gold"]["methods"]["combined"]["weight"][0] in (
         0.1,
         0.2,
@@ -44,3 +54,12 @@ def test_alignment_benchmark_writes_its_report(skillkg_root, tmp_path, one_threa
 def test_bad_depths_exit_2():
     result = CliRunner().invoke(bench_app, ["alignment", "--depths", "one"])
     assert result.exit_code == 2
+
+
+def test_quick_run_never_writes_reference_results():
+    from benchmarks.common.runs import reference_results
+
+    out = reference_results() / "alignment" / "alignment.json"
+    result = CliRunner().invoke(bench_app, ["alignment", "--quick", "--out", str(out)])
+    assert result.exit_code == 2
+    assert "smoke test" in result.output

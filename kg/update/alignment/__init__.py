@@ -3,6 +3,9 @@
 * :mod:`~kg.update.alignment.task`: :class:`AlignmentTask` (graph, queries, candidates).
 * :mod:`~kg.update.alignment.scorers`: the methods ``string`` (the baseline), ``line-bfs``
   (eq. 7) and ``combined``.
+* :mod:`~kg.update.alignment.knowledge`: the knowledge aligner, a conditional logit fitted on
+  dev pairs over string, WordNet (:mod:`~kg.update.alignment.lexical`), description
+  (:mod:`~kg.update.alignment.text`) and, optionally, LINE-BFS features.
 * :mod:`~kg.update.alignment.evaluate`: Hits@1/10 and MRR of the counterpart's rank;
   precision / recall / F1 of the threshold rule across thresholds.
 * :mod:`~kg.update.alignment.gold`: the hand-checked gold pairs of SkillKG names.

@@ -76,12 +76,60 @@ def load_gold(path: str | Path | None = None) -> list[GoldPair]:
     return pairs
 
 
+@dataclass(frozen=True)
+class GoldSources:
+    """What the gold task is built from (:func:`load_gold_sources`).
+
+    Attributes:
+        kb_triples: SkillKG-meta's triples.
+        external_triples: The retrieved DBpedia triples as published (raw names).
+        missed: The names string matching did not find (``obj_not_in_wiki.txt``).
+        descriptions: SkillKG's descriptions (``entity2textlong.txt``), else the abstract the
+            endpoint serves for the name (:func:`kg.sparql_server.dataset.read_abstracts`).
+        path: The SkillKG-meta folder read.
+    """
+
+    kb_triples: list[tuple[str, str, str]]
+    external_triples: list[tuple[str, str, str]]
+    missed: set[str]
+    descriptions: dict[str, str]
+    path: str
+
+
+def load_gold_sources(data: str | Path | None = None) -> GoldSources:
+    """Reads SkillKG-meta and its construction files (default root ``$SKILLKG_DATA``).
+
+    Raises:
+        DataNotFoundError: The SkillKG data is not there.
+    """
+    from kg.datasets import load_skillkg
+    from kg.sparql_server.dataset import (
+        construction_dir,
+        read_abstracts,
+        read_names,
+        read_triples,
+    )
+
+    loaded = load_skillkg(Path(data) if data is not None else None, variant="meta")
+    kb = loaded.to_knowledge_base()
+    triples = [(t.head, t.relation, t.tail) for t in kb.triples()]
+    root = construction_dir(Path(loaded.path).parent)
+    external = read_triples(root / "first_search" / "db_triple_list.txt")[0]
+    second = root / "second_search" / "db_triple_list2.txt"
+    if second.is_file():
+        external += read_triples(second)[0]
+    missed = set(read_names(root / "first_search" / "obj_not_in_wiki.txt"))
+    descriptions = read_abstracts(root) | {k: v for k, v in loaded.descriptions.items() if v}
+    return GoldSources(triples, external, missed, descriptions, str(loaded.path))
+
+
 def gold_task(
     kb_triples: list[tuple[str, str, str]],
     external_triples: list[tuple[str, str, str]],
     missed: set[str],
     pairs: list[GoldPair] | None = None,
     split: str | None = None,
+    descriptions: dict[str, str] | None = None,
 ) -> AlignmentTask:
     """The gold alignment task over SkillKG-meta and the retrieved triples.
 
@@ -91,15 +139,20 @@ def gold_task(
         missed: Names the endpoint does not resolve (never candidates).
         pairs: Gold pairs (default :func:`load_gold`).
         split: ``dev``, ``test`` or ``None`` (all).
+        descriptions: Name -> description (SkillKG's ``entity2textlong.txt``, the endpoint's
+            abstracts); kept for the task's queries and candidates.
     """
     pairs = [p for p in (pairs or load_gold()) if split is None or p.split == split]
     graph = list(dict.fromkeys([*kb_triples, *external_triples]))
     kb_names = {n for h, _, t in kb_triples for n in (h, t)}
     candidates = sorted(n for n in kb_names if n.endswith((".o", ".i", ".l")) and n not in missed)
+    queries = tuple(p.query for p in pairs)
+    wanted = {*queries, *candidates}
     return AlignmentTask(
         name=f"gold-{split or 'all'}",
         triples=tuple(graph),
-        queries=tuple(p.query for p in pairs),
+        queries=queries,
         candidates=tuple(candidates),
         targets=tuple(p.target for p in pairs),
+        descriptions={n: d for n, d in (descriptions or {}).items() if n in wanted and d},
     )

@@ -3,7 +3,8 @@
 Both benchmarks (the hand-checked gold set and the synthetic two views) and fusion build one
 :class:`AlignmentTask`: the graph that LINE-BFS embeds (all triples, local and external), the
 ``queries`` (names string matching did not resolve), the ``candidates`` (names the knowledge
-base can align them to) and, for evaluation, each query's ``target`` (``None``: no counterpart).
+base can align them to), optionally their descriptions and, for evaluation, each query's
+``target`` (``None``: no counterpart).
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ class AlignmentTask:
         candidates: Names they may align to (a query is never aligned to itself).
         targets: The counterpart of each query, ``None`` for none (empty: unknown).
         labels: The text compared by string similarity, per name (default: the name).
+        descriptions: Free text about a name (a knowledge base's description or abstract),
+            used by the knowledge aligner; names without one have none.
     """
 
     name: str
@@ -41,6 +44,7 @@ class AlignmentTask:
     candidates: tuple[str, ...]
     targets: tuple[str | None, ...] = ()
     labels: dict[str, str] = field(default_factory=dict)
+    descriptions: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.queries or not self.candidates:
@@ -83,6 +87,7 @@ class AlignmentTask:
             self.candidates,
             tuple(self.targets[i] for i in keep) if self.targets else (),
             self.labels,
+            self.descriptions,
         )
 
 

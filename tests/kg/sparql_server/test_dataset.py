@@ -12,6 +12,7 @@ from kg.sparql_server.dataset import (
     construction_dir,
     dbpedia_quads,
     derived_redirects,
+    read_abstracts,
     read_descriptions,
     resource_iri,
     resource_name,
@@ -93,3 +94,20 @@ def test_derived_redirects_rule():
 def test_missing_construction_files_are_named(tmp_path):
     with pytest.raises(ConstructionDataError, match="construction"):
         list(dbpedia_quads(tmp_path, Contents()))
+
+
+def test_abstracts_are_only_what_dbpedia_gave(tmp_path):
+    first = tmp_path / "first_search"
+    first.mkdir()
+    (tmp_path / "descs_final.txt").write_text(
+        "cup.o\tA cup is a small open container.\nmade of clay\n"
+        "gizmo.o\tWritten by the authors.\nbare.o\tNo abstract retrieved.\n",
+        encoding="utf-8",
+    )
+    (first / "obj_not_in_wiki.txt").write_text("gizmo.o\n", encoding="utf-8")
+    (first / "obj_no_desc.txt").write_text("bare.o\n", encoding="utf-8")
+    (first / "obj_desc.txt").write_text("tap.o\tA tap controls water.\n", encoding="utf-8")
+    assert read_abstracts(tmp_path) == {
+        "cup.o": "A cup is a small open container.\nmade of clay",
+        "tap.o": "A tap controls water.",
+    }

@@ -141,3 +141,22 @@ def test_gold_targets_are_resolvable_skillkg_entities(skillkg_root):
         if pair.group == "duplicate":
             assert pair.query in names and pair.query not in missed
     assert len(task.candidates) == len({n for n in names if n[-2:] in (".o", ".i", ".l")}) - 122
+
+
+@pytest.mark.skillkg_data
+def test_gold_sources_carry_descriptions_of_the_task_names(skillkg_root):
+    from kg.update.alignment.gold import load_gold_sources
+
+    sources = load_gold_sources(skillkg_root)
+    assert sources.missed and sources.external_triples and sources.kb_triples
+    dev = gold_task(
+        sources.kb_triples,
+        sources.external_triples,
+        sources.missed,
+        split="dev",
+        descriptions=sources.descriptions,
+    )
+    names = {*dev.queries, *dev.candidates}
+    assert set(dev.descriptions) <= names and all(dev.descriptions.values())
+    assert len(dev.descriptions) > len(dev.candidates) // 2  # most names are described
+    assert dev.subset([0]).descriptions == dev.descriptions
