@@ -89,9 +89,9 @@ def fuse_command(
     align: Annotated[
         bool, typer.Option(help="Align the names string matching missed (else skip them).")
     ] = True,
-    method: Annotated[str, typer.Option(help="Alignment: combined, line-bfs or string.")] = (
-        "combined"
-    ),
+    method: Annotated[
+        str, typer.Option(help="Alignment: knowledge, combined, line-bfs or string.")
+    ] = "combined",
     threshold: Annotated[
         float | None, typer.Option(help="Similarity threshold (default: the selected one).")
     ] = None,
@@ -117,13 +117,24 @@ def fuse_command(
         source.select("SELECT * WHERE { ?s ?p ?o } LIMIT 1")  # fails fast, before torch loads
     except (KGError, ValueError) as e:
         raise _fail(str(e)) from e
-    from kg.update.fusion import DEFAULT_THRESHOLD, DEFAULT_WEIGHT, Aligner, fuse, plan_fusion
+    from kg.update.fusion import (
+        DEFAULT_THRESHOLD,
+        DEFAULT_WEIGHT,
+        Aligner,
+        default_knowledge_model,
+        fuse,
+        plan_fusion,
+    )
 
     try:
+        if threshold is None:
+            threshold = (
+                default_knowledge_model().threshold if method == "knowledge" else DEFAULT_THRESHOLD
+            )
         aligner = (
             Aligner(
                 method=method,
-                threshold=DEFAULT_THRESHOLD if threshold is None else threshold,
+                threshold=threshold,
                 weight=DEFAULT_WEIGHT if weight is None else weight,
             )
             if align

@@ -5,7 +5,8 @@
    ``ingredient`` and ``typeof`` facts of the resources found become candidates.
 2. **Alignment** for the names string matching missed (:class:`Aligner`): each is aligned to
    its most similar found name when the similarity passes the threshold (LINE-BFS distance,
-   string similarity or their combination, :mod:`kg.update.alignment`), and the facts of that
+   string similarity, their combination, or the knowledge aligner over WordNet, the names'
+   heads and the knowledge base's descriptions, :mod:`kg.update.alignment`), and the facts of that
    name's resource become candidates for it ("knowledge fusion is realised by retrieving the
    neighbours of similar entities").
 3. **One write** through :func:`kg.update.update`: validated against the schema, all or
@@ -15,9 +16,12 @@
 
 from __future__ import annotations
 
+import functools
+import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from importlib import resources
+from typing import TYPE_CHECKING, Any
 
 from kg.embedding.line_bfs import LineBFSConfig
 from kg.schema import Layer
@@ -37,6 +41,9 @@ from kg.update.external import (
 )
 from kg.update.write import UpdateResult, update
 
+if TYPE_CHECKING:
+    from kg.update.alignment.knowledge import KnowledgeModel
+
 #: Defaults of the alignment step, chosen on the gold set's dev rows by
 #: ``skillkg bench alignment`` (``fusion_defaults`` in results/alignment/alignment.json: the
 #: method of the best dev F1, its string weight and LINE-BFS depth, its mean threshold).
@@ -44,6 +51,20 @@ DEFAULT_METHOD = "combined"
 DEFAULT_WEIGHT = 0.2
 DEFAULT_THRESHOLD = 0.5
 DEFAULT_LINE_BFS = LineBFSConfig(dim=256, depth=2, samples=2_000_000)
+#: Every alignment method of fusion.
+ALIGNERS: tuple[str, ...] = (*METHODS, "knowledge")
+#: The knowledge aligner's model fusion uses (package data of :mod:`kg.update.alignment`):
+#: ``fusion_defaults.model`` of results/alignment/alignment.json, fitted on the gold dev rows.
+KNOWLEDGE_MODEL = "knowledge_model.json"
+
+
+@functools.cache
+def default_knowledge_model() -> KnowledgeModel:
+    """The packaged knowledge model (fitted and selected on the gold set's dev rows only)."""
+    from kg.update.alignment.knowledge import KnowledgeModel
+
+    text = resources.files("kg.update.alignment").joinpath("data", KNOWLEDGE_MODEL).read_text()
+    return KnowledgeModel.from_dict(json.loads(text)["model"])
 
 
 @dataclass(frozen=True)
@@ -51,12 +72,13 @@ class Aligner:
     """The alignment rule of fusion: a method, its weight and the threshold (paper eq. 7).
 
     Attributes:
-        method: ``string``, ``line-bfs`` or ``combined``.
+        method: ``string``, ``line-bfs``, ``combined`` or ``knowledge``.
         threshold: Similarity a query's best candidate must reach (``line-bfs``: a distance
             below ``(1 - threshold) * D_max``).
         weight: String weight of ``combined``.
         config: LINE-BFS hyperparameters.
         seed: LINE-BFS seed.
+        model: The model of ``knowledge`` (``None``: :func:`default_knowledge_model`).
     """
 
     method: str = DEFAULT_METHOD
@@ -64,17 +86,24 @@ class Aligner:
     weight: float = DEFAULT_WEIGHT
     config: LineBFSConfig = field(default_factory=lambda: DEFAULT_LINE_BFS)
     seed: int = 0
+    model: KnowledgeModel | None = None
 
     def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise AlignmentError(f"unknown alignment method {self.method!r}; use {METHODS}")
+        if self.method not in ALIGNERS:
+            raise AlignmentError(f"unknown alignment method {self.method!r}; use {ALIGNERS}")
         if not 0.0 <= self.threshold <= 1.0:
             raise AlignmentError(f"threshold must lie in [0, 1], got {self.threshold}")
 
     def align(self, task: AlignmentTask) -> list[tuple[str, str, float, bool]]:
-        """``(query, best candidate, similarity, accepted)`` for every query of ``task``."""
+        """``(query, best candidate, similarity, accepted)`` for every query of ``task``.
+
+        Raises:
+            WordNetError: ``knowledge`` and WordNet is not installed.
+        """
         if self.method == "string":
             scores = string_scores(task)
+        elif self.method == "knowledge":
+            scores = self._knowledge(task)
         else:
             embedded = line_bfs_scores(task, self.config, self.seed, missing="zero")
             scores = (
@@ -87,6 +116,20 @@ class Aligner:
             (q, task.candidates[int(c)], float(s), float(s) >= self.threshold)
             for q, c, s in zip(task.queries, col.tolist(), best.tolist(), strict=True)
         ]
+
+    def _knowledge(self, task: AlignmentTask):
+        from kg.update.alignment.knowledge import feature_matrices, knowledge_scores
+        from kg.update.alignment.lexical import NameReader
+        from kg.wordnet import load_wordnet
+
+        model = self.model or default_knowledge_model()
+        embedded = (
+            line_bfs_scores(task, self.config, self.seed, missing="zero")
+            if model.uses_line_bfs
+            else None
+        )
+        features = feature_matrices(task, NameReader(load_wordnet()), embedded)
+        return knowledge_scores(task, model, features)
 
 
 @dataclass
@@ -174,7 +217,14 @@ def plan_fusion(
         return plan
     graph = [(t.head, t.relation, t.tail) for t in kb.triples()]
     graph += [(c.triple.head, c.triple.relation, c.triple.tail) for c in candidates]
-    task = AlignmentTask("fusion", tuple(graph), tuple(missed), tuple(sorted(matched)))
+    described = {e.name: e.description for e in kb.entities() if e.description}
+    task = AlignmentTask(
+        "fusion",
+        tuple(graph),
+        tuple(missed),
+        tuple(sorted(matched)),
+        descriptions={n: described[n] for n in (*missed, *matched) if n in described},
+    )
     plan.aligned = aligner.align(task)
     extractor = f"fusion.alignment.{aligner.method}"
     for query, target, similarity, accepted in plan.aligned:

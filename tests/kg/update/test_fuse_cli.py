@@ -60,3 +60,18 @@ def test_fuse_into_skillkg_in_memory(sparql_endpoint, skillkg_root, tmp_path):
     written = json.loads(report.read_text())
     assert written["plan"]["aligned"] > 0 and written["result"]["triples"]
     assert not written["result"]["rejected"]
+
+
+@pytest.mark.sparql
+@pytest.mark.skillkg_data
+def test_fuse_dry_run_with_the_knowledge_aligner(sparql_endpoint, skillkg_root, tmp_path):
+    report = tmp_path / "fuse.json"
+    args = ["fuse", "--endpoint", sparql_endpoint, "--data", str(skillkg_root)]
+    result = runner.invoke(
+        kb_app, [*args, "--method", "knowledge", "--dry-run", "--report", str(report)]
+    )
+    assert result.exit_code == 0, result.output
+    written = json.loads(report.read_text())
+    assert written["result"] is None and written["plan"]["aligned"] > 0
+    aligned = {a["name"]: a["aligned_to"] for a in written["plan"]["alignments"]}
+    assert aligned["bottled_soy_sauce.o"] == "soy_sauce.o"

@@ -61,6 +61,22 @@ def test_alignment_brings_facts_to_the_names_string_matching_missed(stripped, lo
     assert "aligned to soy_sauce.o" in record.evidence
 
 
+def test_knowledge_aligner_reads_wordnet_and_descriptions(stripped, local, wordnet):
+    from kg.update.fusion import default_knowledge_model
+
+    model = default_knowledge_model()
+    assert not model.uses_line_bfs or "line-bfs" in model.features
+    aligner = Aligner(method="knowledge", threshold=model.threshold)
+    plan = plan_fusion(stripped, local, aligner)
+    aligned = {q: c for q, c, _, ok in plan.aligned if ok}
+    assert aligned["bottled_soy_sauce.o"] == "soy_sauce.o"
+    assert all(0.0 <= s <= 1.0 for _, _, s, _ in plan.aligned)
+    assert all(s >= model.threshold for _, _, s, ok in plan.aligned if ok)
+    assert len(aligned) > len(plan.aligned) // 3
+    fused = [c for c in plan.candidates if c.provenance.extractor == "fusion.alignment.knowledge"]
+    assert fused and all(c.triple.head in aligned for c in fused)
+
+
 def test_nothing_is_written_when_a_candidate_is_rejected(stripped, local):
     before = sorted(stripped.triples())
     with pytest.raises(UpdateRejectedError, match="rejected"):
