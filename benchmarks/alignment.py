@@ -319,7 +319,12 @@ def run(
 
 
 def _fusion_defaults(method: str, chosen: dict[str, Any]) -> dict[str, Any]:
-    """What fusion uses by default: the gold-dev choice (seed 0's model for ``knowledge``)."""
+    """What fusion uses by default: the gold-dev choice.
+
+    For ``knowledge``: whether to weigh LINE-BFS by the majority of the seeds' (dev
+    cross-validated) choices, then the model of the first seed that chose so (each seed's
+    model is fitted on every dev row; the seeds differ in their folds and LINE-BFS).
+    """
     out = {
         "method": method,
         "threshold": round(chosen["threshold"]["mean"], 2),
@@ -328,8 +333,13 @@ def _fusion_defaults(method: str, chosen: dict[str, Any]) -> dict[str, Any]:
         "selected_on": "gold dev rows (method by dev F1, then its selections)",
     }
     if "models" in chosen:
-        out["model"] = chosen["models"][0]
-        out["threshold"] = round(chosen["models"][0]["threshold"], 2)
+        uses = chosen["line_bfs_used"]
+        majority = sum(uses) * 2 > len(uses)
+        seed = uses.index(majority)
+        out["model"] = chosen["models"][seed]
+        out["model_seed"] = seed
+        out["threshold"] = round(chosen["models"][seed]["threshold"], 2)
+        out["depth"] = out["depth"] if majority else None
     return out
 
 

@@ -48,6 +48,9 @@ def _defaults(chosen: dict[str, Any]) -> str:
         parts.append(f"string weight {chosen['weight']:g}")
     if chosen.get("depth") is not None:
         parts.append(f"LINE-BFS depth {chosen['depth']}")
+    if "model" in chosen:
+        used = "with" if "line-bfs" in chosen["model"]["features"] else "without"
+        parts.append(f"the model of seed {chosen['model_seed']} ({used} LINE-BFS)")
     return ", ".join(parts)
 
 

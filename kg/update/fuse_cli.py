@@ -2,7 +2,8 @@
 
 Looks every object, agent and location up at a SPARQL endpoint as the SkillKG authors did
 (capitalised name, redirects, ``hypernym`` / ``ingredient`` / ``typeof``), aligns the names
-string matching missed (LINE-BFS + string similarity, threshold; :mod:`kg.update.fusion`) and
+string matching missed (by default the knowledge aligner: WordNet, compound heads,
+descriptions; or LINE-BFS and string similarity; threshold; :mod:`kg.update.fusion`) and
 writes the facts in one all-or-nothing update with their provenance.
 
 Endpoint: ``--endpoint``, else ``$SKILLKG_SPARQL_ENDPOINT``, else the running dev server
@@ -91,7 +92,7 @@ def fuse_command(
     ] = True,
     method: Annotated[
         str, typer.Option(help="Alignment: knowledge, combined, line-bfs or string.")
-    ] = "combined",
+    ] = "knowledge",
     threshold: Annotated[
         float | None, typer.Option(help="Similarity threshold (default: the selected one).")
     ] = None,
@@ -117,20 +118,9 @@ def fuse_command(
         source.select("SELECT * WHERE { ?s ?p ?o } LIMIT 1")  # fails fast, before torch loads
     except (KGError, ValueError) as e:
         raise _fail(str(e)) from e
-    from kg.update.fusion import (
-        DEFAULT_THRESHOLD,
-        DEFAULT_WEIGHT,
-        Aligner,
-        default_knowledge_model,
-        fuse,
-        plan_fusion,
-    )
+    from kg.update.fusion import DEFAULT_WEIGHT, Aligner, fuse, plan_fusion
 
     try:
-        if threshold is None:
-            threshold = (
-                default_knowledge_model().threshold if method == "knowledge" else DEFAULT_THRESHOLD
-            )
         aligner = (
             Aligner(
                 method=method,

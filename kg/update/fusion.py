@@ -47,7 +47,8 @@ if TYPE_CHECKING:
 #: Defaults of the alignment step, chosen on the gold set's dev rows by
 #: ``skillkg bench alignment`` (``fusion_defaults`` in results/alignment/alignment.json: the
 #: method of the best dev F1, its string weight and LINE-BFS depth, its mean threshold).
-DEFAULT_METHOD = "combined"
+DEFAULT_METHOD = "knowledge"
+#: String weight and threshold of ``combined`` (``knowledge`` has its model's threshold).
 DEFAULT_WEIGHT = 0.2
 DEFAULT_THRESHOLD = 0.5
 DEFAULT_LINE_BFS = LineBFSConfig(dim=256, depth=2, samples=2_000_000)
@@ -74,7 +75,8 @@ class Aligner:
     Attributes:
         method: ``string``, ``line-bfs``, ``combined`` or ``knowledge``.
         threshold: Similarity a query's best candidate must reach (``line-bfs``: a distance
-            below ``(1 - threshold) * D_max``).
+            below ``(1 - threshold) * D_max``); ``None``: the model's for ``knowledge``,
+            :data:`DEFAULT_THRESHOLD` for the others.
         weight: String weight of ``combined``.
         config: LINE-BFS hyperparameters.
         seed: LINE-BFS seed.
@@ -82,7 +84,7 @@ class Aligner:
     """
 
     method: str = DEFAULT_METHOD
-    threshold: float = DEFAULT_THRESHOLD
+    threshold: float | None = None
     weight: float = DEFAULT_WEIGHT
     config: LineBFSConfig = field(default_factory=lambda: DEFAULT_LINE_BFS)
     seed: int = 0
@@ -91,8 +93,17 @@ class Aligner:
     def __post_init__(self) -> None:
         if self.method not in ALIGNERS:
             raise AlignmentError(f"unknown alignment method {self.method!r}; use {ALIGNERS}")
-        if not 0.0 <= self.threshold <= 1.0:
+        if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
             raise AlignmentError(f"threshold must lie in [0, 1], got {self.threshold}")
+
+    @property
+    def decision_threshold(self) -> float:
+        """The threshold in use (:attr:`threshold`, else the method's default)."""
+        if self.threshold is not None:
+            return self.threshold
+        if self.method == "knowledge":
+            return (self.model or default_knowledge_model()).threshold
+        return DEFAULT_THRESHOLD
 
     def align(self, task: AlignmentTask) -> list[tuple[str, str, float, bool]]:
         """``(query, best candidate, similarity, accepted)`` for every query of ``task``.
@@ -112,8 +123,9 @@ class Aligner:
                 else combine(string_scores(task), embedded, self.weight)
             )
         best, col = scores.similarity.max(dim=1)
+        threshold = self.decision_threshold
         return [
-            (q, task.candidates[int(c)], float(s), float(s) >= self.threshold)
+            (q, task.candidates[int(c)], float(s), float(s) >= threshold)
             for q, c, s in zip(task.queries, col.tolist(), best.tolist(), strict=True)
         ]
 

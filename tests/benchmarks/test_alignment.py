@@ -63,3 +63,24 @@ def test_quick_run_never_writes_reference_results():
     result = CliRunner().invoke(bench_app, ["alignment", "--quick", "--out", str(out)])
     assert result.exit_code == 2
     assert "smoke test" in result.output
+
+
+def test_fusion_defaults_follow_the_majority_of_seeds():
+    from benchmarks.alignment import _fusion_defaults
+
+    models = [{"features": ["string", "line-bfs"], "threshold": 0.3 + k / 10} for k in range(3)]
+    chosen = {
+        "threshold": {"mean": 0.4},
+        "depth": [2, 2, 1],
+        "models": models,
+        "line_bfs_used": [True, False, False],
+    }
+    out = _fusion_defaults("knowledge", chosen)
+    assert out["model_seed"] == 1 and out["model"] is models[1]
+    assert out["threshold"] == 0.4 and out["depth"] is None  # seed 1's; no LINE-BFS
+    chosen["line_bfs_used"] = [False, True, True]
+    out = _fusion_defaults("knowledge", chosen)
+    assert out["model_seed"] == 1 and out["depth"] == 2
+    plain = _fusion_defaults("combined", {"threshold": {"mean": 0.504}, "weight": [0.2, 0.3, 0.2]})
+    assert plain == plain | {"method": "combined", "threshold": 0.5, "weight": 0.2}
+    assert "model" not in plain

@@ -66,7 +66,10 @@ def test_knowledge_aligner_reads_wordnet_and_descriptions(stripped, local, wordn
 
     model = default_knowledge_model()
     assert not model.uses_line_bfs or "line-bfs" in model.features
-    aligner = Aligner(method="knowledge", threshold=model.threshold)
+    aligner = Aligner()  # the default: knowledge, at its model's threshold
+    assert aligner.method == "knowledge" and aligner.decision_threshold == model.threshold
+    assert Aligner(method="string").decision_threshold == 0.5
+    assert Aligner(method="knowledge", threshold=0.9).decision_threshold == 0.9
     plan = plan_fusion(stripped, local, aligner)
     aligned = {q: c for q, c, _, ok in plan.aligned if ok}
     assert aligned["bottled_soy_sauce.o"] == "soy_sauce.o"
