@@ -17,8 +17,8 @@ runner = CliRunner()
 
 COMMANDS = (
     "alignment", "env-speed", "evaluator-speed", "extraction", "kb-query", "link-prediction",
-    "oracle",
-    "physics-speed", "rl", "skill-transfer",
+    "link-prediction-budget", "oracle",
+    "physics-speed", "rl", "skill-transfer", "soak",
 )  # fmt: skip
 
 
