@@ -5,10 +5,11 @@ The knowledge base (``--kb``):
 * ``make-drink`` (default) or ``skillkg``: the embedded store filled with the make-drink
   knowledge or SkillKG-meta (``$SKILLKG_DATA``). It lives in this process only: the command
   shows what the update writes (use it to try a text out);
-* ``bolt://host:port?namespace=NS``: a Neo4j namespace (fill it first with
-  ``skillkg kb import``); connection settings as for ``skillkg kb import``;
-* a Turtle file (``*.ttl``): read into the RDF store, updated, written back (to a temporary
-  file first, then renamed over the old one).
+* any address :func:`kg.store.open` understands: ``bolt://host:port?namespace=NS`` (a Neo4j
+  namespace; fill it first with ``skillkg kb import``), ``sqlite:///PATH`` or ``PATH.sqlite``
+  (the embedded store in a file, created when missing), ``memory:``;
+* an RDF file (``*.ttl``, ``*.nt``, ``*.owl``, ...): read into the RDF store, updated, written
+  back in its format (to a temporary file first, then renamed over the old one).
 
 Exit codes: 0 written; 2 nothing written (a rejected step or triple, a malformed file, an LLM
 server that is down or answers nonsense, a store that refuses), with the reasons on stderr.
@@ -21,8 +22,7 @@ import os
 import tempfile
 import time
 from pathlib import Path
-from typing import Annotated
-from urllib.parse import parse_qs, urlsplit, urlunsplit
+from typing import Annotated, NamedTuple
 
 import typer
 
@@ -45,50 +45,66 @@ def _fail(message: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
-def open_target(address: str) -> tuple[KnowledgeBase, str, Path | None]:
-    """Open the knowledge base an update goes to: ``(store, description, file to save)``.
+class Target(NamedTuple):
+    """A knowledge base an update goes to (:func:`open_target`).
+
+    Attributes:
+        store: The open store (close it when done).
+        description: What it is, for messages.
+        save_to: The RDF file to write the updated graph back to (``None``: none).
+        persistent: Whether the update outlives this process (a file, a server, ``save_to``).
+    """
+
+    store: KnowledgeBase
+    description: str
+    save_to: Path | None
+    persistent: bool
+
+
+def open_target(address: str) -> Target:
+    """Open the knowledge base an update goes to.
+
+    ``make-drink``, ``skillkg`` or any address :func:`kg.store.open` understands (an RDF file
+    is read here and written back by the caller with :func:`save_rdf`).
 
     Raises:
-        KGError: If the address is not one of the forms above, or the store cannot be opened.
+        KGError: If the address names no backend (the message lists the accepted ones) or the
+            store cannot be opened.
     """
     if address == "make-drink":
         from kg.makedrink import build_make_drink_kb
 
-        return build_make_drink_kb(), "the embedded make-drink knowledge base", None
+        return Target(build_make_drink_kb(), "the embedded make-drink knowledge base", None, False)
     if address == "skillkg":
         from kg.datasets import load_skillkg
 
         kb = load_skillkg(None, variant="meta").to_knowledge_base()
-        return kb, "the embedded SkillKG-meta knowledge base", None
-    scheme = urlsplit(address).scheme
-    if scheme.startswith(("bolt", "neo4j")):
-        from kg.store.neo4j import Neo4jStore
+        return Target(kb, "the embedded SkillKG-meta knowledge base", None, False)
+    import kg.store
+    from kg.store.address import parse_address
 
-        parts = urlsplit(address)
-        namespace = parse_qs(parts.query).get("namespace", ["default"])[0]
-        uri = urlunsplit((parts.scheme, parts.netloc, parts.path, "", ""))
-        store = Neo4jStore(uri=uri, namespace=namespace)
-        return store, f"Neo4j {uri} (namespace {namespace!r})", None
-    path = Path(address)
-    if path.suffix in (".ttl", ".turtle"):
-        from kg.store.rdf import RdfStore
-
-        if not path.is_file():
-            raise KGError(f"no RDF file at {path}; write one with RdfStore.serialize first")
-        store = RdfStore()
-        store.graph.parse(path, format="turtle")
-        return store, f"the RDF file {path}", path
-    raise KGError(
-        f"--kb {address!r}: use make-drink, skillkg, a Neo4j URI "
-        "(bolt://127.0.0.1:7687?namespace=NS) or a Turtle file (*.ttl)"
-    )
+    parsed = parse_address(address)
+    if parsed.kind == "rdf" and parsed.path is not None and not parsed.path.is_file():
+        raise KGError(f"no RDF file at {parsed.path}; write one with RdfStore.serialize first")
+    store = kg.store.open(address)
+    if parsed.kind == "neo4j":
+        where = f"Neo4j {parsed.uri} (namespace {parsed.namespace or 'default'!r})"
+        return Target(store, where, None, True)
+    if parsed.kind == "file":
+        return Target(store, f"the SQLite file {parsed.path}", None, True)
+    if parsed.kind == "rdf" and parsed.path is not None:
+        return Target(store, f"the RDF file {parsed.path}", parsed.path, True)
+    return Target(store, f"an empty {parsed.kind} store", None, False)
 
 
-def _save_rdf(store: KnowledgeBase, path: Path) -> None:
-    handle, temporary = tempfile.mkstemp(suffix=".ttl", dir=path.parent)
+def save_rdf(store: KnowledgeBase, path: Path) -> None:
+    """Writes an RDF store's graph over ``path`` (its format from the suffix), atomically."""
+    from rdflib.util import guess_format
+
+    handle, temporary = tempfile.mkstemp(suffix=path.suffix, dir=path.parent)
     os.close(handle)
     try:
-        store.serialize(temporary)  # type: ignore[attr-defined]
+        store.serialize(temporary, guess_format(str(path)) or "turtle")  # type: ignore[attr-defined]
         os.replace(temporary, path)
     finally:
         if os.path.exists(temporary):
@@ -105,7 +121,9 @@ def update_command(
     kb: Annotated[
         str,
         typer.Option(
-            "--kb", help="make-drink (default), skillkg, bolt://...?namespace=NS or FILE.ttl."
+            "--kb",
+            help="make-drink (default), skillkg, or an address: bolt://...?namespace=NS, "
+            "PATH.sqlite, FILE.ttl.",
         ),
     ] = "make-drink",
     seed: Annotated[int, typer.Option("--seed", help="Seed of the action suffixes.")] = 0,
@@ -148,7 +166,7 @@ def update_command(
     try:
         article = read_howto(howto)
         reader = make_extractor(extractor, **(options if extractor == "llm" else {}))
-        store, where, rdf_file = open_target(kb)
+        store, where, rdf_file, persistent = open_target(kb)
         layers = None if new_objects else {Layer.TASK, Layer.ACTION}
         extraction, result = update_from_howto(
             store,
@@ -161,7 +179,7 @@ def update_command(
             new_actions=new_actions,
         )
         if rdf_file is not None:
-            _save_rdf(store, rdf_file)
+            save_rdf(store, rdf_file)
     except UpdateRejectedError as error:
         raise _fail(str(error)) from error
     except (KGError, FileNotFoundError) as error:
@@ -194,5 +212,5 @@ def update_command(
         f"update {result.update_id}: {len(result.created)} entities created, "
         f"{len(result.triples)} triples written in {seconds:.2f} s"
     )
-    if rdf_file is None and not kb.startswith(("bolt", "neo4j")):
+    if not persistent:
         typer.echo("(embedded store: the update lives in this process only; pass --kb to keep it)")

@@ -7,8 +7,9 @@ descriptions; or LINE-BFS and string similarity; threshold; :mod:`kg.update.fusi
 writes the facts in one all-or-nothing update with their provenance.
 
 Endpoint: ``--endpoint``, else ``$SKILLKG_SPARQL_ENDPOINT``, else the running dev server
-(``python -m kg.sparql_server start``). Knowledge base: ``--kb`` (an address
-``kg.store.open`` understands, or ``bolt://HOST:PORT?namespace=NS``), default SkillKG-meta from
+(``python -m kg.sparql_server start``). Knowledge base: ``--kb`` (``make-drink``, ``skillkg``
+or any address ``kg.store.open`` understands: ``bolt://HOST:PORT?namespace=NS``,
+``PATH.sqlite``, an RDF file written back after the update), default SkillKG-meta from
 ``--data`` in memory (nothing persists: a preview). Exit codes: 0 written (or nothing to
 write); 2 any error (endpoint down, rejected candidates without ``--partial``, bad options),
 with nothing written.
@@ -18,13 +19,15 @@ from __future__ import annotations
 
 import json
 import time
-import urllib.parse
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from kg.errors import KGError
+
+if TYPE_CHECKING:
+    from kg.update.cli import Target
 
 
 def _fail(message: str) -> typer.Exit:
@@ -32,33 +35,24 @@ def _fail(message: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
-def open_kb(address: str | None, data: Path | None) -> tuple[Any, str]:
-    """The knowledge base to fuse into, and a label for messages.
+def open_kb(address: str | None, data: Path | None) -> Target:
+    """The knowledge base to fuse into (:class:`kg.update.cli.Target`).
+
+    ``None``: SkillKG-meta from ``data`` in memory; else ``make-drink``, ``skillkg`` or any
+    address :func:`kg.store.open` understands (an RDF file is written back after the update).
 
     Raises:
         KGError: The address or data cannot be opened.
     """
-    import kg.store as store
+    from kg.update.cli import Target, open_target
 
     if address is None:
         from kg.datasets import load_skillkg
 
         loaded = load_skillkg(data, variant="meta")
-        return loaded.to_knowledge_base(), f"SkillKG-meta ({loaded.path}) in memory"
-    opener = getattr(store, "open", None)
-    if callable(opener):
-        return opener(address), address
-    parsed = urllib.parse.urlparse(address)
-    if parsed.scheme in ("bolt", "neo4j"):
-        from kg.store.neo4j import Neo4jStore
-
-        namespace = urllib.parse.parse_qs(parsed.query).get("namespace", [None])[0]
-        uri = f"{parsed.scheme}://{parsed.netloc}"
-        return Neo4jStore(uri=uri, namespace=namespace), address
-    raise KGError(
-        f"cannot open knowledge base {address!r}: use bolt://HOST:PORT?namespace=NS, or leave "
-        "--kb out for SkillKG-meta in memory"
-    )
+        where = f"SkillKG-meta ({loaded.path}) in memory"
+        return Target(loaded.to_knowledge_base(), where, None, False)
+    return open_target(address)
 
 
 def _endpoint(url: str | None) -> str:
@@ -118,6 +112,7 @@ def fuse_command(
         source.select("SELECT * WHERE { ?s ?p ?o } LIMIT 1")  # fails fast, before torch loads
     except (KGError, ValueError) as e:
         raise _fail(str(e)) from e
+    from kg.update.cli import save_rdf
     from kg.update.fusion import DEFAULT_WEIGHT, Aligner, fuse, plan_fusion
 
     try:
@@ -130,16 +125,23 @@ def fuse_command(
             if align
             else None
         )
-        store, label = open_kb(kb, data)
-        typer.echo(f"fusing {source.url} into {label}", err=True)
+        target = open_kb(kb, data)
+    except (KGError, ValueError) as e:
+        raise _fail(str(e)) from e
+    try:
+        typer.echo(f"fusing {source.url} into {target.description}", err=True)
         if dry_run:
-            plan, result = plan_fusion(store, source, aligner), None
+            plan, result = plan_fusion(target.store, source, aligner), None
         else:
-            plan, result = fuse(store, source, aligner, partial=partial)
+            plan, result = fuse(target.store, source, aligner, partial=partial)
+            if target.save_to is not None:
+                save_rdf(target.store, target.save_to)
     except UpdateRejectedError as e:
         raise _fail(f"{e}\n  (use --partial to write the accepted candidates)") from e
     except (KGError, ValueError) as e:
         raise _fail(str(e)) from e
+    finally:
+        target.store.close()
     summary = plan.summary()
     typer.echo(
         f"{summary['names']} names: {summary['string_matched']} found by string matching, "
@@ -152,7 +154,7 @@ def fuse_command(
             f"{len(result.created)} entities, {len(result.present)} already present, "
             f"{len(result.rejected)} rejected ({time.perf_counter() - begin:.1f} s)"
         )
-        if kb is None:
+        if not target.persistent:
             typer.echo("(in memory: nothing persists; pass --kb to write into a store)")
     if report is not None:
         out = {"plan": summary, "result": result.as_dict() if result is not None else None}

@@ -54,7 +54,8 @@ def test_bad_input_exits_2_with_the_reason(tmp_path, text, message):
 def test_bad_options_exit_2(tmp_path):
     path = _file(tmp_path, COLA)
     assert runner.invoke(app, ["kb", "update", "--howto", path, "--extractor", "x"]).exit_code == 2
-    assert runner.invoke(app, ["kb", "update", "--howto", path, "--kb", "x.db"]).exit_code == 2
+    unknown = runner.invoke(app, ["kb", "update", "--howto", path, "--kb", "ftp://x/kb"])
+    assert unknown.exit_code == 2 and "accepted" in unknown.output
     missing = runner.invoke(app, ["kb", "update", "--howto", str(tmp_path / "none.md")])
     assert missing.exit_code == 2 and "no how-to file" in missing.output
 
@@ -111,6 +112,25 @@ def test_update_of_a_turtle_file_and_nothing_written_on_failure(tmp_path):
     store = RdfStore()
     store.graph.parse(target, format="turtle")
     assert len(store.action_sequence("Pour_Cola.t")) == 3
+
+
+def test_update_of_a_sqlite_file_opened_by_address(tmp_path):
+    from kg.store.sqlite import SqliteStore
+
+    target = tmp_path / "kb.sqlite"
+    with SqliteStore(target) as store:
+        store.add(build_make_drink_kb().entities(), build_make_drink_kb().triples())
+        before = store.stats()
+    bad = _file(tmp_path, "# How to Fill a Teapot\n1. Pour the water into the teapot.\n", "bad.md")
+    assert runner.invoke(app, ["kb", "update", "--howto", bad, "--kb", str(target)]).exit_code == 2
+    with SqliteStore(target) as store:
+        assert store.stats() == before
+    good = _file(tmp_path, COLA)
+    result = runner.invoke(app, ["kb", "update", "--howto", good, "--kb", f"sqlite:///{target}"])
+    assert result.exit_code == 0, result.output
+    assert "SQLite file" in result.output and "lives in this process only" not in result.output
+    with SqliteStore(target) as store:
+        assert len(store.action_sequence("Pour_Cola.t")) == 3
 
 
 @pytest.mark.neo4j

@@ -75,3 +75,27 @@ def test_fuse_dry_run_with_the_knowledge_aligner(sparql_endpoint, skillkg_root, 
     assert written["result"] is None and written["plan"]["aligned"] > 0
     aligned = {a["name"]: a["aligned_to"] for a in written["plan"]["alignments"]}
     assert aligned["bottled_soy_sauce.o"] == "soy_sauce.o"
+
+
+@pytest.mark.sparql
+@pytest.mark.skillkg_data
+def test_fuse_into_a_sqlite_file_by_address(sparql_endpoint, tmp_path):
+    from kg.makedrink import build_make_drink_kb
+    from kg.store.sqlite import SqliteStore
+    from kg.update import triple_provenance
+
+    target = tmp_path / "kb.sqlite"
+    with SqliteStore(target) as store:
+        store.add(build_make_drink_kb().entities(), build_make_drink_kb().triples())
+        before = set(store.triples())
+    args = ["fuse", "--endpoint", sparql_endpoint, "--kb", str(target), "--method", "string"]
+    result = runner.invoke(kb_app, args)
+    assert result.exit_code == 0, result.output
+    assert "nothing persists" not in result.output
+    with SqliteStore(target) as store:
+        fused = set(store.triples()) - before
+        assert fused and all(t.relation in ("hypernym", "ingredient", "typeof") for t in fused)
+        record = triple_provenance(store, next(iter(sorted(fused))))[0].provenance
+        assert record.extractor.startswith("fusion.")
+    unknown = runner.invoke(kb_app, ["fuse", "--endpoint", sparql_endpoint, "--kb", "ftp://x"])
+    assert unknown.exit_code == 2 and "accepted" in unknown.output
