@@ -11,7 +11,7 @@ into the leaderboard's directory as ``extraction/leaderboard.*`` and ``alignment
   time of a SkillKG-scale update of the embedded store and, unless ``--quick``, the extracted
   make-drink templates executed in physics beside the catalogue's own (one trial seed: the
   three-seed figures are ``skillkg bench extraction --physics --seeds 3``).
-* ``alignment``: string, LINE-BFS and combined entity alignment on the synthetic two-view
+* ``alignment``: string, LINE-BFS, combined and knowledge-feature entity alignment on the synthetic two-view
   benchmark and the hand-checked gold pairs (one seed with ``--quick``, else three).
 """
 
@@ -92,9 +92,9 @@ def _alignment_line(goals: dict[str, Any]) -> str:
     """The terminal line: synthetic Hits@1 margins over the string baseline and gold F1."""
     parts = []
     margin = goals.get("synthetic_hits_at_1_margin", {})
-    for method in ("line-bfs", "combined"):
-        if method in margin:
-            parts.append(f"synthetic Hits@1 {method} {100 * margin[method]['mean']:+.1f} pts")
+    for method, entry in margin.items():
+        if isinstance(entry, dict) and "mean" in entry:
+            parts.append(f"synthetic Hits@1 {method} {100 * entry['mean']:+.1f} pts")
     gold = goals.get("gold_f1", {})
     if "f1" in gold:
         met = "met" if gold.get("met") else "not met"
