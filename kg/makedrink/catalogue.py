@@ -23,8 +23,9 @@ from typing import Any
 
 from kg.errors import DataFormatError, DataNotFoundError
 from kg.makedrink import dynamic, rules
+from kg.makedrink.containers import check_package, form_phase, packaging_container
 from kg.makedrink.fields import Entry, Source, check_key, entries
-from kg.makedrink.model import Beverage, Catalogue, Concept, Form, StaticEntity
+from kg.makedrink.model import Beverage, Catalogue, Concept, Form, Packaging, StaticEntity
 from kg.makedrink.placeholders import fill, is_beverage_placeholder, placeholders_in
 from kg.makedrink.predicates import Literal, PredicateError, parse_literal
 from kg.schema import RELATIONS
@@ -253,7 +254,8 @@ def _placeholders(ctx: Context) -> None:
 def _concept(ctx: Context, e: Entry, section: str) -> Concept:
     affordances = ctx.sections["affordances"]
     if section == "forms":
-        e.only((*_CONCEPT_FIELDS, "particle_radius", "particles_per_dose"))
+        e.only((*_CONCEPT_FIELDS, "particle_radius", "particles_per_dose", "phase", "carbonated"))
+        phase, carbonated = form_phase(e, _key(e))
         return Form(
             _key(e),
             section,
@@ -263,8 +265,22 @@ def _concept(ctx: Context, e: Entry, section: str) -> Concept:
             properties=e.properties(),
             particle_radius=e.number("particle_radius", "m"),
             particles_per_dose=e.integer("particles_per_dose"),
+            phase=phase,
+            carbonated=carbonated,
         )
-    e.only((*_CONCEPT_FIELDS, "affords") if section == "packagings" else _CONCEPT_FIELDS)
+    if section == "packagings":
+        e.only((*_CONCEPT_FIELDS, "affords", "container"))
+        return Packaging(
+            _key(e),
+            section,
+            e.text("label"),
+            e.text("description", ""),
+            e.choices("affords", affordances, "affordance", ()),
+            ctx.relations(e),
+            e.properties(),
+            container=packaging_container(e, _key(e)),
+        )
+    e.only(_CONCEPT_FIELDS)
     return Concept(
         _key(e),
         section,
@@ -292,16 +308,25 @@ def _static(ctx: Context, e: Entry, section: str, suffix: str) -> StaticEntity:
 def _beverage(ctx: Context, e: Entry) -> Beverage:
     e.only(_BEVERAGE_FIELDS)
     size = e.numbers("size", 3, "m")
+    packaging = e.choice("packaging", ctx.sections["packagings"], "packaging")
+    shape = e.choice("shape", SHAPES, "shape")
+    container = ctx.sections["packagings"][packaging].container
+    problem = check_package(container, size, shape) if container is not None else None
+    if problem is not None:
+        field, message = problem
+        if field in ("size", "shape"):
+            e.fail(field, f"packaging {packaging!r}: {message}")
+        e.fail("packaging", f"{message}; fix packagings.{packaging}.container.{field}")
     return Beverage(
         key=_key(e),
         label=e.text("label"),
         category=e.choice("category", ctx.sections["categories"], "category"),
         form=e.choice("form", ctx.sections["forms"], "form"),
-        packaging=e.choice("packaging", ctx.sections["packagings"], "packaging"),
+        packaging=packaging,
         material=e.choice("material", ctx.sections["materials"], "material"),
         size=(size[0], size[1], size[2]),
         mass=e.number("mass", "kg"),
-        shape=e.choice("shape", SHAPES, "shape"),
+        shape=shape,
         colour=e.colour("colour"),
         description=e.text("description", ""),
         properties=e.properties(),

@@ -10,6 +10,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from kg.makedrink.containers import Container
 from kg.makedrink.predicates import Literal
 from kg.store.base import PropertyValue
 
@@ -53,10 +54,26 @@ class Form(Concept):
     Attributes:
         particle_radius: Radius of one simulated particle, m.
         particles_per_dose: Particles in one serving.
+        phase: How the simulation moves its particles: ``liquid`` or ``powder``.
+        carbonated: Whether it is a carbonated drink (see :mod:`kg.makedrink.containers`).
     """
 
     particle_radius: float = 0.0
     particles_per_dose: int = 0
+    phase: str = "powder"
+    carbonated: bool = False
+
+
+@dataclass(frozen=True)
+class Packaging(Concept):
+    """A packaging, with the container model the simulation builds its packages from.
+
+    Attributes:
+        container: The model (:mod:`kg.makedrink.containers`), ``None`` when the file gives
+            none and the packaging is not one of the packaged catalogue's.
+    """
+
+    container: Container | None = None
 
 
 @dataclass(frozen=True)
@@ -309,7 +326,7 @@ class Catalogue:
     affordances: Mapping[str, Concept]
     categories: Mapping[str, Concept]
     forms: Mapping[str, Form]
-    packagings: Mapping[str, Concept]
+    packagings: Mapping[str, Packaging]
     materials: Mapping[str, Concept]
     objects: Mapping[str, StaticEntity]
     agents: Mapping[str, StaticEntity]

@@ -252,6 +252,9 @@ class TemplateSelectionEnv(gym.Env):
             "is_success": result.success,
             "failure_reason": result.failure_reason,
             "step_outcomes": [o.as_dict() for o in result.steps],
+            "goal_checks": [c.as_dict() for c in result.checks],
+            "decided_by": list(result.decided_by),
+            "execution_success_measured": result.success_measured,
             "sim_time_s": result.sim_time_s,
             "reward_terms": terms,
         }

@@ -1,7 +1,8 @@
 """Executing action sequences: the backend protocol, the symbolic backend, the registry.
 
 * :mod:`~skillkg_env.execution.base`: the :class:`Executor` and :class:`StepwiseExecutor`
-  protocols and their results (:class:`ExecutionResult`, :class:`StepOutcome`); the
+  protocols and their results (:class:`ExecutionResult`, :class:`StepOutcome`,
+  :class:`CheckOutcome`); the
   simulation implements them.
 * :mod:`~skillkg_env.execution.symbolic`: :class:`SymbolicExecutor`, the default backend.
 * :mod:`~skillkg_env.execution.registry`: backends by name (``symbolic``, ``physics``),
@@ -11,6 +12,7 @@ Nothing here imports the simulation: mujoco is loaded when an environment asks f
 """
 
 from skillkg_env.execution.base import (
+    CheckOutcome,
     ExecutionResult,
     Executor,
     ExecutorContext,
@@ -31,6 +33,7 @@ from skillkg_env.execution.symbolic import SymbolicExecutor, SymbolicModel
 
 __all__ = [
     "EXECUTIONS",
+    "CheckOutcome",
     "ExecutionResult",
     "ExecutionUnavailableError",
     "Executor",

@@ -59,6 +59,26 @@ class StepOutcome:
 
 
 @dataclass(frozen=True)
+class CheckOutcome:
+    """One condition of the task's goal, as a backend judged it.
+
+    Attributes:
+        name: The condition (the physics backend's: ``served``, ``mixed``, ``tidy``, ...).
+        kind: ``measured`` (read from the simulated state) or ``rule`` (a declared rule
+            standing for what is not simulated).
+        passed: Whether it holds at the end.
+    """
+
+    name: str
+    kind: str
+    passed: bool
+
+    def as_dict(self) -> dict[str, object]:
+        """A plain-dict form (for ``info``)."""
+        return {"name": self.name, "kind": self.kind, "passed": self.passed}
+
+
+@dataclass(frozen=True)
 class ExecutionResult:
     """The outcome of executing a sequence for a task.
 
@@ -72,6 +92,8 @@ class ExecutionResult:
             leave it out of ``info``).
         unmet_goal: The goal literals that do not hold at the end (ground).
         final_state: The symbolic state at the end, where the backend has one.
+        checks: The goal's conditions as judged (the physics backend's, each ``measured`` or
+            ``rule``; empty where a backend judges the goal as a whole).
     """
 
     success: bool
@@ -81,6 +103,41 @@ class ExecutionResult:
     wall_time_s: float
     unmet_goal: tuple[str, ...] = ()
     final_state: State | None = None
+    checks: tuple[CheckOutcome, ...] = ()
+
+    @property
+    def success_measured(self) -> bool:
+        """The outcome with the declared rules left out.
+
+        Every step ran and every measured condition holds (``success`` where no condition is
+        a rule).
+        """
+        if not any(c.kind == "rule" for c in self.checks):
+            return self.success
+        steps_ok = all(s.success for s in self.steps) and not self._stopped_early
+        return steps_ok and all(c.passed for c in self.checks if c.kind == "measured")
+
+    @property
+    def _stopped_early(self) -> bool:
+        return self.failure_reason is not None and not self.failure_reason.startswith(
+            "goal_not_met"
+        )
+
+    @property
+    def decided_by(self) -> tuple[str, ...]:
+        """What decided the outcome.
+
+        ``("step",)`` when a step failed (or nothing could be executed); else the kinds of the
+        failed conditions (``measured``, ``rule``); on success the kinds of every condition
+        judged; ``("goal",)`` for a backend that judges the goal as a whole.
+        """
+        if self._stopped_early:
+            return ("step",)
+        if not self.checks:
+            return ("goal",)
+        failed = {c.kind for c in self.checks if not c.passed}
+        judged = failed if failed else {c.kind for c in self.checks}
+        return tuple(sorted(judged))
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,12 @@
 """The ``skillkg sim run`` and ``skillkg demo`` commands (the top-level command mounts them).
 
 ``run`` executes a task's action sequence in physics and prints what happened: the task's
-ground-truth sequence, or a prior template's sequence transferred to the task's objects (the
-knowledge-base operation :func:`kg.transfer.transfer`, the way the paper's robot does it).
+ground-truth sequence, a prior template's sequence transferred to the task's objects (the
+knowledge-base operation :func:`kg.transfer.transfer`, the way the paper's robot does it), or
+any sequence a user writes (``--steps "pick(ur5.i, spoon.o, from stirring_area.l); ..."`` or
+``--steps-file FILE``, one step a line, as :meth:`~kg.store.base.ActionStep.describe` prints
+them), a wrong one included. A step that does not parse or names an unknown action, relation
+or entity is an error (exit code 2) before anything runs.
 ``demo`` films one execution (front camera, 15 frames per second of simulated time) and writes
 a PNG of the final frame beside the video.
 """
@@ -24,6 +28,7 @@ from kg.makedrink.model import Catalogue
 from kg.store.base import ActionStep
 from kg.transfer import transfer
 from skillkg_env.execution import ExecutionResult, ExecutorContext
+from skillkg_env.execution.steps import check_steps, parse_steps
 
 sim_app = typer.Typer(help="Run make-drink tasks in the MuJoCo simulation.", no_args_is_help=True)
 
@@ -40,6 +45,20 @@ TemplateOption = Annotated[
         "--template", help="A prior template to transfer to the task (default: ground truth)."
     ),
 ]
+StepsOption = Annotated[
+    str | None,
+    typer.Option(
+        "--steps",
+        help="Run exactly this sequence: steps as describe() prints them, separated by ';', "
+        "e.g. 'pick(ur5.i, spoon.o, from stirring_area.l); stir(ur5.i, spoon.o, in cup.o)'.",
+    ),
+]
+StepsFileOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--steps-file", help="Run the sequence in this file (one step a line, # comments)."
+    ),
+]
 SeedOption = Annotated[int, typer.Option("--seed", help="Trial seed (randomisation).")]
 FormatOption = Annotated[str, typer.Option("--format", help="Output format: table|json.")]
 CatalogueOption = Annotated[
@@ -53,14 +72,24 @@ def _fail(message: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
-def sequence_for(catalogue: Catalogue, task: str, template: str | None) -> list[ActionStep]:
-    """The steps to execute: the task's ground truth, or ``template`` transferred to it.
+def sequence_for(
+    catalogue: Catalogue, task: str, template: str | None, steps: str | None = None
+) -> list[ActionStep]:
+    """The steps to execute: ``steps`` (text), the ground truth, or a transferred template.
+
+    ``steps`` is checked against the task; without it, ``template`` is transferred to the
+    task; without either, the task's ground truth runs.
 
     Raises:
         KeyError: If the task or the template is unknown.
         KGError: If the transfer fails.
+        StepSyntaxError: If a step does not parse or does not fit the task.
     """
     target = catalogue.template(task)
+    if steps is not None:
+        sequence = parse_steps(steps)
+        check_steps(catalogue, target, sequence)
+        return sequence
     if template is None:
         return ground_truth(catalogue, target)
     prior = catalogue.template(template)
@@ -90,13 +119,17 @@ def result_dict(
         "steps": [outcome.as_dict() for outcome in result.steps],
         "sim_time_s": round(result.sim_time_s, 3),
         "wall_time_s": round(result.wall_time_s, 3),
+        "checks": [c.as_dict() for c in result.checks],
+        "decided_by": list(result.decided_by),
+        "success_measured": result.success_measured,
         "measures": measures or {},
     }
 
 
 def _table(report: dict[str, Any]) -> str:
     lines = [
-        f"task {report['task']}  sequence from {report['template'] or 'ground truth'}  "
+        f"task {report['task']}  sequence from "
+        f"{report.get('source') or report['template'] or 'ground truth'}  "
         f"seed {report['seed']}",
         "",
         "  #  ok    sim s  step / failure",
@@ -109,19 +142,31 @@ def _table(report: dict[str, Any]) -> str:
     skipped = len(report["sequence"]) - len(report["steps"])
     if skipped:
         lines.append(f"     ({skipped} step(s) not run)")
+    checks = ", ".join(
+        f"{c['name']} ({c['kind']}) {'ok' if c['passed'] else 'NOT met'}" for c in report["checks"]
+    )
     lines += [
         "",
+        f"goal checks: {checks or '-'}",
         f"goal satisfied: {'yes' if report['goal_satisfied'] else 'no'}",
-        f"failure reason: {report['failure_reason'] or '-'}",
+        f"failure reason: {report['failure_reason'] or '-'} (decided by "
+        f"{', '.join(report['decided_by']) or '-'})",
         f"simulated {report['sim_time_s']:.1f} s in {report['wall_time_s']:.1f} s wall",
     ]
     return "\n".join(lines)
 
 
-def _execute(catalogue: Catalogue, task: str, template: str | None, seed: int, **kwargs):
+def _execute(
+    catalogue: Catalogue,
+    task: str,
+    template: str | None,
+    seed: int,
+    text: str | None = None,
+    **kwargs,
+):
     from skillkg_env.sim.executor import PhysicsExecutor  # mujoco is imported only here
 
-    steps = sequence_for(catalogue, task, template)
+    steps = sequence_for(catalogue, task, template, text)
     executor = PhysicsExecutor(ExecutorContext(catalogue, None), **kwargs)
     try:
         result = executor.execute(catalogue.template(task).name, steps, seed=seed)
@@ -131,10 +176,31 @@ def _execute(catalogue: Catalogue, task: str, template: str | None, seed: int, *
     return executor, steps, result
 
 
+def steps_text(steps: str | None, steps_file: Path | None, template: str | None) -> str | None:
+    """The sequence text of ``--steps`` or ``--steps-file``.
+
+    At most one of them may be given, and not with a template.
+
+    Raises:
+        typer.Exit: Exit code 2 on conflicting options or an unreadable file.
+    """
+    given = [n for n, v in (("--steps", steps), ("--steps-file", steps_file)) if v is not None]
+    if len(given) > 1 or (given and template is not None):
+        raise _fail(f"give at most one of --template, --steps, --steps-file (got {given})")
+    if steps_file is None:
+        return steps
+    try:
+        return steps_file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise _fail(f"cannot read --steps-file {steps_file}: {error}") from None
+
+
 @sim_app.command("run")
 def run_command(
     task: TaskOption,
     template: TemplateOption = None,
+    steps: StepsOption = None,
+    steps_file: StepsFileOption = None,
     seed: SeedOption = 0,
     fmt: FormatOption = "table",
     catalogue: CatalogueOption = None,
@@ -144,15 +210,17 @@ def run_command(
         raise typer.BadParameter(
             f"unknown format {fmt!r}; use table or json", param_hint="--format"
         )
+    text = steps_text(steps, steps_file, template)
     try:
         cat = load_catalogue(catalogue) if catalogue else load_catalogue()
-        executor, steps, result = _execute(cat, task, template, seed)
+        executor, sequence, result = _execute(cat, task, template, seed, text)
     except (KeyError, KGError, ValueError) as error:
         message = error.args[0] if isinstance(error, KeyError) and error.args else error
         raise _fail(str(message)) from None
     measures = executor.last_goal.measures if executor.last_goal else {}
     executor.close()
-    report = result_dict(task, template, seed, steps, result, measures)
+    report = result_dict(task, template, seed, sequence, result, measures)
+    report["source"] = "given steps" if text is not None else template or "ground truth"
     typer.echo(json.dumps(report, indent=2) if fmt == "json" else _table(report))
 
 

@@ -10,8 +10,10 @@ checks the task's goal on the final state (:func:`~skillkg_env.sim.goals.checks.
 Failure reasons are ``"<kind>: <detail>"``: a primitive's kind
 (:data:`~skillkg_env.sim.motion.errors.REASONS`: ``ik_unreachable``, ``plan_failed``,
 ``grasp_failed``, ``not_holding``, ``dropped``, ``spilled``, ``collision``, ``timeout``,
-``unstable``), ``unknown_action``, ``invalid_step``, or ``goal_not_met`` with what the goal
-check found. A diverging simulation (non-finite state, a MuJoCo bad-qpos/qvel/qacc
+``unstable``, ``nothing_scooped``), ``unknown_action``, ``invalid_step``, or ``goal_not_met``
+with what the goal check found. The result's ``checks`` say which of the goal's conditions
+held, each declared ``measured`` or ``rule`` (:mod:`skillkg_env.sim.goals.checks`). A
+diverging simulation (non-finite state, a MuJoCo bad-qpos/qvel/qacc
 warning) ends the execution as ``unstable``, never as an exception; so does a MuJoCo error.
 
 Determinism: the world, its randomisation and every motion depend on the seed only (the joint
@@ -28,7 +30,12 @@ import mujoco
 import numpy as np
 
 from kg.store.base import ActionStep
-from skillkg_env.execution.base import ExecutionResult, ExecutorContext, StepOutcome
+from skillkg_env.execution.base import (
+    CheckOutcome,
+    ExecutionResult,
+    ExecutorContext,
+    StepOutcome,
+)
 from skillkg_env.sim import goals
 from skillkg_env.sim.motion.robot import Robot
 from skillkg_env.sim.primitives.dispatch import PrimitiveOutcome, run_step
@@ -36,6 +43,7 @@ from skillkg_env.sim.render import VIDEO_FPS, FrameRenderer, VideoRecorder
 from skillkg_env.sim.robot.control import divergence_count
 from skillkg_env.sim.world.build import World, build_world
 from skillkg_env.sim.world.randomization import Randomization
+from skillkg_env.sim.world.validate import check_catalogue
 
 MAX_SIM_TIME = 240.0  # s, simulated time budget of one execution
 
@@ -60,6 +68,11 @@ class PhysicsExecutor:
         fps: Frames per second of simulated time of the film.
         on_world: Called with each new world before anything runs (tests use it to disturb
             the start state).
+
+    Raises:
+        DataFormatError: If the catalogue describes a tool or package the simulation cannot
+            build (:func:`~skillkg_env.sim.world.validate.check_catalogue`), before anything
+            is simulated.
     """
 
     def __init__(
@@ -71,6 +84,7 @@ class PhysicsExecutor:
         fps: int = VIDEO_FPS,
         on_world: WorldHook | None = None,
     ) -> None:
+        check_catalogue(context.catalogue)
         self.catalogue = context.catalogue
         self.render_mode = context.render_mode
         self.randomization = randomization
@@ -116,6 +130,7 @@ class PhysicsExecutor:
             wall_time_s=time.perf_counter() - wall,
             unmet_goal=unmet,
             final_state=None,
+            checks=tuple(CheckOutcome(c.name, c.kind, c.passed) for c in goal.checks),
         )
 
     def begin(self, task: str, seed: int | None = None) -> None:

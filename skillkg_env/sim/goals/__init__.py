@@ -1,28 +1,31 @@
 """Goal checks read from the simulation: was the drink poured, stirred, made?
 
 * :mod:`~skillkg_env.sim.goals.trace`: :class:`Trace`, the step observer recording what the
-  physics did that a final state cannot show (stirring, swirling, dipping, foaming).
+  physics did that a final state cannot show (arrivals, mixing, steeping, spoonfuls, the
+  tools' motions).
 * :mod:`~skillkg_env.sim.goals.checks`: :func:`check_goal` per task type, on the final state
-  and the trace, with its thresholds.
+  and the trace, each condition a :class:`GoalCheck` declared ``measured`` or ``rule``, with
+  its thresholds.
 
 The state queries they use (particles in containers, what is held, what stands) are
 :mod:`skillkg_env.sim.world.queries`, shared with the primitives.
 """
 
 from skillkg_env.sim.goals.checks import (
-    DIP_STROKES,
+    CHECK_KINDS,
     FOAM_TIME,
     KEEP_FRACTION,
-    MIN_PARTICLE_TRAVEL,
-    MIN_TURNS,
+    MEASURED,
+    MIN_AGITATION,
+    OVERDOSE,
     POUR_FRACTION,
-    SOLID_FORMS,
+    RULE,
     SPILL_FRACTION,
-    SPOONFUL_MAX,
-    SPOONFUL_MIN,
     STEEP_TIME,
+    GoalCheck,
     GoalResult,
     check_goal,
+    conditions,
     in_cup,
     standing,
     start_counts,
@@ -30,22 +33,23 @@ from skillkg_env.sim.goals.checks import (
 from skillkg_env.sim.goals.trace import SAMPLE_EVERY, UPRIGHT_TILT, Trace
 
 __all__ = [
-    "DIP_STROKES",
+    "CHECK_KINDS",
     "FOAM_TIME",
     "KEEP_FRACTION",
-    "MIN_PARTICLE_TRAVEL",
-    "MIN_TURNS",
+    "MEASURED",
+    "MIN_AGITATION",
+    "OVERDOSE",
     "POUR_FRACTION",
+    "RULE",
     "SAMPLE_EVERY",
-    "SOLID_FORMS",
     "SPILL_FRACTION",
-    "SPOONFUL_MAX",
-    "SPOONFUL_MIN",
     "STEEP_TIME",
     "UPRIGHT_TILT",
+    "GoalCheck",
     "GoalResult",
     "Trace",
     "check_goal",
+    "conditions",
     "in_cup",
     "standing",
     "start_counts",

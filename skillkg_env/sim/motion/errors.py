@@ -9,6 +9,7 @@ REASONS = (
     "grasp_failed",
     "not_holding",
     "dropped",
+    "nothing_scooped",
     "spilled",
     "collision",
     "timeout",

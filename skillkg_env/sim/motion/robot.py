@@ -10,21 +10,27 @@ or what it holds with another object (``collision``), a tracking that does not s
 (``timeout``), a diverging simulation (``unstable``).
 
 The grasp abstraction (see :func:`skillkg_env.sim.world.welds.engage_grasp_weld`): once the
-closed fingers touch the object with both pads, the object is welded to the gripper at its
+closed fingers touch the object with both pads, each over a real contact patch of at least
+:data:`~skillkg_env.sim.world.welds.MIN_PATCH_AREA`, the object is welded to the gripper at its
 current relative pose (friction alone lets it slip about 2 mm/s); :meth:`Robot.release` frees
-it.
+it. The weld is limited by what the pads could hold by friction
+(:class:`~skillkg_env.sim.world.welds.GraspLimit`: the friction coefficient times the pads'
+normal forces, over their contact patches): every :data:`SLIP_CHECK_EVERY` steps the wrench
+the grasp transmits is read from the constraint forces, and a load beyond the limit for
+:data:`SLIP_CHECKS` checks in a row breaks the weld: the object slips (``dropped``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from skillkg_env.sim.motion.contacts import NOTHING, Allowed, ContactGuard
 from skillkg_env.sim.motion.errors import PrimitiveError
+from skillkg_env.sim.motion.grasp import grasp_load, measure_grasp
 from skillkg_env.sim.motion.paths import PathPlanner
 from skillkg_env.sim.naming import GRIPPER_PREFIX
 from skillkg_env.sim.robot.control import TrackResult, hold, track
@@ -34,7 +40,12 @@ from skillkg_env.sim.robot.planning import CollisionChecker, PlannerConfig
 from skillkg_env.sim.robot.trajectory import time_parameterize
 from skillkg_env.sim.world import queries
 from skillkg_env.sim.world.build import World
-from skillkg_env.sim.world.welds import engage_grasp_weld, release_grasp_weld
+from skillkg_env.sim.world.welds import (
+    MIN_PATCH_AREA,
+    GraspLimit,
+    engage_grasp_weld,
+    release_grasp_weld,
+)
 
 SLOW_VELOCITY = np.full(6, 0.4)  # rad/s, joint speed limit of guarded Cartesian moves
 SLOW_ACCELERATION = np.full(6, 2.0)  # rad/s^2
@@ -44,24 +55,12 @@ FREE_TOLERANCE = 0.006  # rad, settle tolerance with an empty hand
 GRIPPER_CLOSE_TIME = 0.7  # s, closing the fingers fully (75 mm/s each)
 GRIPPER_OPEN_TIME = 0.4  # s
 CONTACT_CHECK_EVERY = 5  # physics steps between checks for forbidden contacts
+SLIP_CHECK_EVERY = 5  # physics steps between checks of the grasp's load against its limit
+# checks in a row over the limit for a grasp to slip: a load sustained over them (20 ms)
+# slips it, the millisecond spike of an impact (which moves the object micrometres) does not
+SLIP_CHECKS = 3
 
 StepObserver = Callable[[mujoco.MjModel, mujoco.MjData], None]
-
-
-@dataclass(frozen=True)
-class Allowed:
-    """Which contacts a motion may make.
-
-    Any other contact between the arm (or the held object) and another object, the table
-    included, is a ``collision``.
-
-    Attributes:
-        touch: Object names the arm and the held object may touch.
-        held_touch: Further object names (or ``"table"``) only the held object may touch.
-    """
-
-    touch: tuple[str, ...] = ()
-    held_touch: tuple[str, ...] = ()
 
 
 class Robot:
@@ -87,23 +86,14 @@ class Robot:
         self.held: str | None = None
         self.memory: dict[str, np.ndarray] = {}  # where each picked object came from (x, y)
         self._pads = np.array([self.model.geom(GRIPPER_PREFIX + p).id for p in PAD_GEOMS])
-        self._robot_body = np.zeros(self.model.nbody, dtype=bool)
-        self._robot_body[list(self.index.body_ids)] = True
-        self._object_of_body = np.full(self.model.nbody, "", dtype=object)
-        for name in world.objects:
-            root = world.body(name)
-            for body in range(self.model.nbody):
-                if self.model.body_rootid[body] == root:
-                    self._object_of_body[body] = name
-        table = self.model.body("table").id
-        self._object_of_body[table] = "table"
-        # The same as integers (-1: no object) for the vectorised contact check.
-        self._object_names = [*world.objects, "table"]
-        number = {name: i for i, name in enumerate(self._object_names)}
-        self._object_id = np.array([number.get(n, -1) for n in self._object_of_body])
+        self._guard = ContactGuard(world)
         self._allowed: Allowed | None = None
         self._steps = 0
         self.contact: tuple[str, str] | None = None
+        self.limit: GraspLimit | None = None  # what the current grasp can hold
+        self.slip: tuple[str, float] | None = None  # (object, load) of a grasp that gave way
+        self.peak_load: dict[str, float] = {}  # each held object's largest sustained load
+        self._loads: list[float] = []  # the grasp's last loads (utilisations of its limit)
 
     # --------------------------------------------------------------- state
     @property
@@ -127,6 +117,15 @@ class Robot:
         return quat
 
     @contextmanager
+    def watching(self, observer: StepObserver) -> Iterator[None]:
+        """Call ``observer`` after every physics step inside the block (as the observers)."""
+        self.observers.append(observer)
+        try:
+            yield
+        finally:
+            self.observers.remove(observer)
+
+    @contextmanager
     def robust_contacts(self) -> Iterator[None]:
         """Use MuJoCo's Newton solver inside the block (a tool pushing through particles).
 
@@ -146,50 +145,45 @@ class Robot:
         for observer in self.observers:
             observer(model, data)
         self._steps += 1
+        check_slip = self.held is not None and self.limit is not None
+        if check_slip and self._steps % SLIP_CHECK_EVERY == 0 and self._slipped():
+            return True
         if self._allowed is not None and self._steps % CONTACT_CHECK_EVERY == 0:
             self.contact = self._forbidden_contact()
             return self.contact is not None
         return False
 
-    def _forbidden_contact(self) -> tuple[str, str] | None:
-        """The first contact the current motion may not make: (mover, object), or None.
+    def _slipped(self) -> bool:
+        """Check the grasp's load against its limit; break the weld if it is exceeded."""
+        name = self.held
+        self._loads = [
+            *self._loads[1 - SLIP_CHECKS :],
+            grasp_load(self.world, self._pads, name, self.limit),
+        ]
+        sustained = min(self._loads) if len(self._loads) == SLIP_CHECKS else 0.0
+        self.peak_load[name] = max(self.peak_load.get(name, 0.0), sustained)
+        if sustained <= 1.0:
+            return False
+        load = sustained
+        release_grasp_weld(self.model, self.data, name)
+        self.held, self.limit, self.slip = None, None, (name, load)
+        return True
 
-        Each contact is read both ways round, as (mover, other): it is forbidden when the
-        mover is the robot or the held object and the other is an object (or the table) that
-        is neither held, nor part of the robot, nor allowed (:class:`Allowed`).
-        """
-        data = self.data
-        n = data.ncon
-        if n == 0:
-            return None
-        bodies = self.model.geom_bodyid
-        b1 = bodies[data.contact.geom1[:n]]
-        b2 = bodies[data.contact.geom2[:n]]
-        movers = np.stack([b1, b2], axis=1).ravel()  # contact by contact, both ways round
-        others = np.stack([b2, b1], axis=1).ravel()
-        allowed, names = self._allowed, self._object_names
-        touch = np.array([name in allowed.touch for name in names] + [False])
-        held_touch = np.array([name in allowed.held_touch for name in names] + [False])
-        held_id = names.index(self.held) if self.held is not None else -2
-        other_id, mover_id = self._object_id[others], self._object_id[movers]
-        held = mover_id == held_id
-        forbidden = (
-            (other_id >= 0)
-            & (self._robot_body[movers] | held)
-            & (other_id != held_id)
-            & ~self._robot_body[others]
-            & ~touch[other_id]
-            & ~(held & held_touch[other_id])
-        )
-        if not forbidden.any():
-            return None
-        k = int(np.argmax(forbidden))
-        mover = str(self._object_of_body[movers[k]]) or "robot"
-        return (mover, str(self._object_of_body[others[k]]))
+    def _forbidden_contact(self) -> tuple[str, str] | None:
+        """The first contact the current motion may not make: (mover, object), or None."""
+        return self._guard.forbidden(self.data, self._allowed, self.held)
 
     def _result(self, result: TrackResult, what: str) -> None:
         if result.status == "unstable":
             raise PrimitiveError("unstable", f"the simulation diverged while {what}")
+        if self.slip is not None:
+            name, load = self.slip
+            self.slip = None
+            raise PrimitiveError(
+                "dropped",
+                f"{name} slipped out of the grasp while {what} (the load was {load:.2f} times "
+                "what the pads hold by friction)",
+            )
         if result.status == "stopped" and self.contact is not None:
             mover, other = self.contact
             raise PrimitiveError("collision", f"{mover} hit {other} while {what}")
@@ -209,7 +203,7 @@ class Robot:
         path: np.ndarray,
         what: str,
         *,
-        allowed: Allowed | None = Allowed(),
+        allowed: Allowed | None = NOTHING,
         velocity: np.ndarray | None = None,
         acceleration: np.ndarray | None = None,
         glide: bool = False,
@@ -246,7 +240,7 @@ class Robot:
         *,
         ignore: Sequence[str] = (),
         may_touch: Sequence[str] = (),
-        allowed: Allowed | None = Allowed(),
+        allowed: Allowed | None = NOTHING,
     ) -> None:
         """Plan a collision-free joint motion to a tcp pose and track it."""
         checker = self.paths.checker(self.paths.transit_config(ignore, may_touch))
@@ -259,7 +253,7 @@ class Robot:
         what: str,
         checker: CollisionChecker | None = None,
         *,
-        allowed: Allowed | None = Allowed(),
+        allowed: Allowed | None = NOTHING,
     ) -> None:
         """Move the arm to ``goal`` along a collision-free joint path (:meth:`PathPlanner.plan`)."""
         self.follow(self.paths.plan(goal, what, checker), what, allowed=allowed)
@@ -282,7 +276,7 @@ class Robot:
         quat: np.ndarray | None,
         what: str,
         *,
-        allowed: Allowed | None = Allowed(),
+        allowed: Allowed | None = NOTHING,
         velocity: np.ndarray = SLOW_VELOCITY,
         step: float = 0.01,
     ) -> None:
@@ -304,7 +298,7 @@ class Robot:
         poses: Sequence[tuple[np.ndarray, np.ndarray]],
         what: str,
         *,
-        allowed: Allowed | None = Allowed(),
+        allowed: Allowed | None = NOTHING,
         velocity: np.ndarray = SLOW_VELOCITY,
         acceleration: np.ndarray = SLOW_ACCELERATION,
     ) -> None:
@@ -345,10 +339,15 @@ class Robot:
         return touching[0], touching[1]
 
     def grasp(self, name: str) -> None:
-        """Close on object ``name`` and, if both pads touch it, weld it (the grasp abstraction).
+        """Close on object ``name`` and weld it, if the pads hold it (the grasp abstraction).
+
+        Both pads must touch the object, each over a contact patch of at least
+        :data:`~skillkg_env.sim.world.welds.MIN_PATCH_AREA`; the weld then holds what the
+        pads' friction could (:attr:`limit`).
 
         Raises:
-            PrimitiveError: ``grasp_failed`` when a pad does not touch the object.
+            PrimitiveError: ``grasp_failed`` when a pad does not touch the object, or touches
+                it too little.
         """
         self.close_gripper(f"closing on {name}", Allowed(touch=(name,)))
         left, right = self.pads_touching(name)
@@ -359,8 +358,17 @@ class Robot:
                 f"{name}: left pad {'on' if left else 'off'}, right pad "
                 f"{'on' if right else 'off'} the object",
             )
+        limit = measure_grasp(self.world, self._pads, name)
+        small = [p.area for p in limit.patches if p.area < MIN_PATCH_AREA]
+        if small:
+            self.open_gripper(f"opening after barely touching {name}")
+            raise PrimitiveError(
+                "grasp_failed",
+                f"{name}: a pad touches it over {1e6 * min(small):.0f} mm^2, less than the "
+                f"{1e6 * MIN_PATCH_AREA:.0f} mm^2 a grasp needs",
+            )
         engage_grasp_weld(self.model, self.data, name)
-        self.held = name
+        self.held, self.limit, self._loads = name, limit, []
 
     def release(self) -> str:
         """Unweld the held object and open the fingers; returns the object's name."""
@@ -368,7 +376,7 @@ class Robot:
             raise PrimitiveError("not_holding", "nothing to release")
         name = self.held
         release_grasp_weld(self.model, self.data, name)
-        self.held = None
+        self.held, self.limit = None, None
         self.open_gripper(f"releasing {name}", Allowed(touch=(name,)))
         return name
 

@@ -56,7 +56,8 @@ KETTLE_REACH = 0.05  # m, the kettle's spout and handle beyond its body radius
 def footprint(robot: Robot, name: str) -> tuple[np.ndarray, np.ndarray, float]:
     """Object ``name``'s base as a capsule on the table: two end points (x, y) and a radius.
 
-    Round and boxy objects are circles (both ends at the centre); the spoon is its handle's
+    Round and boxy objects (boxes and bags: their diagonal) are circles (both ends at the
+    centre); the spoon is its handle's
     segment widened by half the bowl; the kettle's circle reaches its spout and handle.
     """
     obj = robot.world.objects[name]
@@ -69,7 +70,7 @@ def footprint(robot: Robot, name: str) -> tuple[np.ndarray, np.ndarray, float]:
         return pos, pos + axis * (x - 2 * half_bowl), y / 2
     if obj.kind == "kettle":
         return pos, pos, x / 2 + KETTLE_REACH
-    if obj.kind in ("carton", "sachet", "tea_bag"):
+    if obj.kind in ("box", "bag"):
         return pos, pos, math.hypot(x, y) / 2
     return pos, pos, x / 2
 

@@ -11,15 +11,14 @@ about the approach axis. **Top-down grasps** hold what has a handle, a tag or a 
 ==========================  ==============================================================
 kind                        grasp
 ==========================  ==============================================================
-can, bottle, jar, tin       side, at :data:`SIDE_GRASP_FRACTION` of the height, from the
+cylinder package            side, at :data:`SIDE_GRASP_FRACTION` of the height, from the
                             robot's side
-carton                      side, fingers closing along its x (so it tips toward its +x
-                            opening)
-sachet                      side, fingers closing across its thickness (y)
+box package                 side; an opening at its +x edge: fingers closing along x (so it
+                            tips toward the opening), else across its thinner extent
 cup                         top-down over the rim (tcp :data:`TOP_GRASP` below the top)
 kettle                      top-down on the handle bar, closing across it
 spoon                       top-down on the handle near its end, pads just above the table
-tea_bag                     top-down on the paper tag at the top of its string
+bag package                 top-down on the paper tag at the top of its string
 ==========================  ==============================================================
 """
 
@@ -34,16 +33,16 @@ from skillkg_env.sim.frames import mat_of, quat_of, yaw_rotation
 from skillkg_env.sim.robot.ik import top_down_quat
 from skillkg_env.sim.robot.model import PAD_HALF_HEIGHT
 from skillkg_env.sim.world.build import World
-from skillkg_env.sim.world.layout import TEA_BAG_STRING, TEA_BAG_TAG
 from skillkg_env.sim.world.objects import KETTLE_HANDLE_HEIGHT, KETTLE_HANDLE_OUT, spoon_bowl
+from skillkg_env.sim.world.packages import TEA_BAG_STRING, TEA_BAG_TAG
 
 TOP_GRASP = 0.018  # m, tcp below an object's top for a grasp over the rim
 TABLE_CLEARANCE = 0.0015  # m, pads' lowest point above the table for flat objects
 KETTLE_GRASP_RAISE = 0.005  # m, above the kettle's grasp site (palm clear of the handle arm)
 RIM_GAP = 0.003  # m, pads' lowest point above a rim they grasp over
 FINGER_REACH = 0.045  # m, the open fingers' reach beyond the tcp, horizontally
-ORIENTED = ("carton", "sachet", "kettle", "spoon", "tea_bag")  # the closing axis matters
-SIDE_GRASPED = ("can", "bottle", "jar", "tin", "carton", "sachet")
+ORIENTED = ("box", "kettle", "spoon", "bag")  # kinds whose closing axis matters
+SIDE_GRASPED = ("cylinder", "box")  # package bodies held by the side
 SIDE_GRASP_FRACTION = 0.45  # of the object's height, tcp height of a side grasp
 SIDE_GRASP_MIN = 0.05  # m, lowest side grasp (the wrist's coupling clears the table)
 SIDE_GRASP_TOP = 0.02  # m, a side grasp stays this far below the top
@@ -107,14 +106,14 @@ def _top_point(world: World, name: str) -> np.ndarray:
     elif obj.kind == "spoon":
         hx, _ = spoon_bowl(y)
         local = [hx + 0.8 * (x - 2 * hx), 0.0, 0.0]
-    elif obj.kind == "tea_bag":
+    elif obj.kind == "bag":
         local = [0.0, 0.0, z + TEA_BAG_STRING + TEA_BAG_TAG[2] / 2]
     else:
         local = [0.0, 0.0, z - TOP_GRASP]
     point = base + rotation @ np.asarray(local)
     if obj.kind == "spoon":  # the pads stop above the table, whatever the spoon's tilt
         point[2] = base[2] + TABLE_CLEARANCE + PAD_HALF_HEIGHT
-    if obj.host is not None or obj.kind == "tea_bag":  # the fingers stay above any rim below
+    if obj.host is not None or obj.kind == "bag":  # the fingers stay above any rim below
         point[2] = max(point[2], _rim_below(world, name, point) + PAD_HALF_HEIGHT + RIM_GAP)
     return point
 
@@ -139,9 +138,11 @@ def _side_grasps(world: World, name: str) -> list[Grasp]:
     grasp_z = min(max(SIDE_GRASP_FRACTION * height, SIDE_GRASP_MIN), height - SIDE_GRASP_TOP)
     point = base + rotation @ np.array([0.0, 0.0, grasp_z])
     radial = math.atan2(point[1], point[0])
-    if obj.kind in ("carton", "sachet"):
-        # Approach along the object's y (carton: close along x) or x (sachet: across y).
-        column = rotation[:, 1 if obj.kind == "carton" else 0]
+    if obj.kind == "box":
+        # Approach along the object's y (closing along x, to tip it toward an opening at its
+        # +x edge), else along its longer horizontal extent (closing across the thinner).
+        along_y = one_sided(world, name) or obj.size[1] > obj.size[0]
+        column = rotation[:, 1 if along_y else 0]
         heading = math.atan2(column[1], column[0])
         heading += math.pi * round((radial - heading) / math.pi)
         headings = [heading]
@@ -163,6 +164,17 @@ def _side_grasps(world: World, name: str) -> list[Grasp]:
             rot = np.column_stack([np.cross(y_axis, approach), y_axis, approach])
             out.append(Grasp(point, rot, -approach, True))
     return out
+
+
+def one_sided(world: World, name: str) -> bool:
+    """Whether object ``name`` pours from one side, its +x.
+
+    The kettle (its spout) and a package whose opening is at its +x edge do.
+    """
+    obj = world.objects[name]
+    if obj.kind == "kettle":
+        return True
+    return obj.container is not None and obj.container.opening_at == "edge"
 
 
 def closing_axis(world: World, name: str) -> np.ndarray | None:
@@ -191,7 +203,7 @@ def pour_forward(world: World, name: str, offset) -> list[np.ndarray]:
     """
     kind = world.objects[name].kind
     rel_rot = offset[1]  # the object's rotation in the tcp frame: rows are tcp axes
-    if kind in ("kettle", "carton"):
+    if one_sided(world, name):
         return [np.array([1.0, 0.0, 0.0])]
     if kind == "spoon":  # tip first: its bowl's tip is its -x end
         return [np.array([-1.0, 0.0, 0.0])]

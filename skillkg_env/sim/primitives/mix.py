@@ -1,13 +1,18 @@
 """Mixing in physics: stir with the spoon, dip the tea bag, swirl the cup.
 
 * **Stir**: the held spoon comes over the cup pitched :data:`STIR_PITCH` (bowl down, handle up
-  over the rim), goes straight down until its bowl is :data:`STIR_DEPTH` below the rim, circles
-  :data:`STIR_TURNS` times (radius :data:`STIR_RADIUS`, :data:`STIR_RATE` rev/s) and comes out.
+  over the rim), goes straight down until its bowl's lowest point is :data:`STIR_FLOOR_GAP`
+  above the cup's floor (through the whole content, however shallow), goes
+  round :data:`STIR_TURNS` times (:data:`STIR_RATE` rev/s) along the ellipse that keeps the
+  bowl :data:`STIR_CLEARANCE` from the cup's wall all round (:func:`stir_path`: a stir that
+  reaches the whole content, not only its middle) and comes out.
 * **Dip**: the held tea bag (by its tag) comes over the cup, goes down until the fingers are
   just above the rim, moves up and down :data:`DIP_STROKES` times (:data:`DIP_AMPLITUDE`) and
   comes up until the pouch clears the rim.
-* **Swirl**: the held cup is lowered to :data:`SWIRL_HEIGHT` above its area and moved in
-  :data:`SWIRL_TURNS` horizontal circles (radius :data:`SWIRL_RADIUS`), upright.
+* **Swirl**: the held cup is lowered to :data:`SWIRL_HEIGHT` above its area and gyrated
+  :data:`SWIRL_TURNS` times: moved in horizontal circles (radius :data:`SWIRL_RADIUS`) while
+  tilted :data:`SWIRL_TILT` toward the way it is going, so that its low side runs round and
+  the content follows it (as a glass is swirled).
 
 Whether the drink got mixed is read afterwards from what happened (the goal trace, see
 :mod:`skillkg_env.sim.goals.trace`), not from these motions having run.
@@ -19,16 +24,20 @@ import math
 
 import numpy as np
 
-from skillkg_env.sim.frames import yaw_of, yaw_rotation
+from skillkg_env.sim.frames import axis_rotation, yaw_of, yaw_rotation
 from skillkg_env.sim.motion.robot import Allowed, Robot
 from skillkg_env.sim.primitives.candidates import first_feasible
 from skillkg_env.sim.primitives.geometry import SPOON_HEADINGS, held_offset, spoon_rotation, tcp_for
 from skillkg_env.sim.robot.model import PAD_HALF_HEIGHT
+from skillkg_env.sim.world.build import World
+from skillkg_env.sim.world.objects import spoon_bowl
+from skillkg_env.sim.world.queries import cavity_of
 from skillkg_env.sim.world.scene import TABLE_TOP_Z, area_position
 
 STIR_PITCH = math.radians(70)  # rad, spoon handle above horizontal while stirring
-STIR_DEPTH = 0.06  # m, bowl bottom (its centre) below the cup's rim
-STIR_RADIUS = 0.01  # m, radius of the bowl's circle
+STIR_FLOOR_GAP = 0.004  # m, the bowl's lowest point above the cup's floor while stirring
+STIR_CLEARANCE = 0.006  # m, the bowl's least distance from the cup's wall (3 perception sigmas)
+MIN_STIR_RADIUS = 0.003  # m, the smallest semi-axis of a stirring path
 STIR_TURNS = 3  # revolutions
 STIR_RATE = 2.0  # rev/s
 STIR_ABOVE = 0.03  # m, bowl bottom above the rim before going in and after coming out
@@ -42,6 +51,7 @@ SWIRL_HEIGHT = 0.03  # m, cup bottom above the table while swirling
 SWIRL_RADIUS = 0.015  # m
 SWIRL_TURNS = 3  # revolutions
 SWIRL_RATE = 1.2  # rev/s
+SWIRL_TILT = math.radians(14)  # rad, the cup's tilt toward its motion while swirling
 
 
 def stir(robot: Robot, spoon: str, cup: str) -> None:
@@ -52,15 +62,16 @@ def stir(robot: Robot, spoon: str, cup: str) -> None:
     mouth = world.perceived_site(cup, "mouth")
     radial = math.atan2(mouth[1], mouth[0])
     above = mouth + np.array([0.0, 0.0, STIR_ABOVE])
-    bottom = mouth + np.array([0.0, 0.0, -STIR_DEPTH])
-    circle = [
-        bottom + STIR_RADIUS * np.array([math.cos(a), math.sin(a), 0.0])
-        for a in np.linspace(0, 2 * math.pi * STIR_TURNS, CIRCLE_POINTS * STIR_TURNS + 1)
-    ]
+    space = cavity_of(world, cup)
+    floor = mouth[2] - world.objects[cup].size[2] + space.center[2] - space.half_extents[2]
 
     def plan(option: tuple[bool, float]) -> tuple[np.ndarray, ...]:
         fallback, delta = option
-        rot = spoon_rotation(radial + math.radians(delta), STIR_PITCH)
+        heading = radial + math.radians(delta)
+        rot = spoon_rotation(heading, STIR_PITCH)
+        low = float(np.min(_bowl_corners(world, spoon) @ rot.T[:, 2]))  # m, below the origin
+        bottom = np.array([mouth[0], mouth[1], floor + STIR_FLOOR_GAP - low])
+        circle = stir_path(world, spoon, cup, heading, rot, bottom)
         carry = robot.paths.carry_path(
             *tcp_for(above, rot, offset), f"bringing {spoon} over {cup}", fallback=fallback
         )
@@ -79,6 +90,36 @@ def stir(robot: Robot, spoon: str, cup: str) -> None:
     speed = _joint_speed(stirring, STIR_TURNS / STIR_RATE)
     robot.follow(stirring, f"stirring {cup}", allowed=inside, velocity=speed, glide=True)
     robot.follow(up, f"lifting {spoon} out of {cup}", allowed=inside, glide=True)
+
+
+def stir_path(
+    world: World, spoon: str, cup: str, heading: float, rot: np.ndarray, bottom: np.ndarray
+) -> list[np.ndarray]:
+    """The spoon origin's path round the cup: an ellipse about ``bottom``.
+
+    Its semi-axes along the spoon's ``heading`` and across it are the cup's inside radius less
+    the bowl's horizontal reach that way (the spoon turned ``rot``) and less
+    :data:`STIR_CLEARANCE`; :data:`STIR_TURNS` turns of :data:`CIRCLE_POINTS` poses each.
+    """
+    reach = _bowl_corners(world, spoon) @ rot.T
+    u = np.array([math.cos(heading), math.sin(heading), 0.0])
+    v = np.array([-u[1], u[0], 0.0])
+    inside = cavity_of(world, cup).half_extents[0]
+    semi = [
+        max(inside - float(np.max(np.abs(reach @ axis))) - STIR_CLEARANCE, MIN_STIR_RADIUS)
+        for axis in (u, v)
+    ]
+    return [
+        bottom + semi[0] * math.cos(a) * u + semi[1] * math.sin(a) * v
+        for a in np.linspace(0, 2 * math.pi * STIR_TURNS, CIRCLE_POINTS * STIR_TURNS + 1)
+    ]
+
+
+def _bowl_corners(world: World, spoon: str) -> np.ndarray:
+    """The corners of the spoon's bowl in the spoon's frame (origin: the bowl's bottom), m."""
+    hx, hy = spoon_bowl(world.objects[spoon].size[1])
+    thickness = world.objects[spoon].size[2]
+    return np.array([[x, y, z] for x in (-hx, hx) for y in (-hy, hy) for z in (0, thickness)])
 
 
 def _joint_speed(path: np.ndarray, duration: float) -> np.ndarray:
@@ -116,6 +157,24 @@ def dip(robot: Robot, bag: str, cup: str) -> None:
     robot.follow(dipping, f"dipping {bag} in {cup}", allowed=inside, velocity=DIP_VELOCITY)
 
 
+def gyration(centre: np.ndarray, level: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The cup's poses (base position, rotation) of a swirl from ``centre``, upright ``level``.
+
+    Circles of :data:`SWIRL_RADIUS` from ``centre`` (its first point), the cup tilted
+    :data:`SWIRL_TILT` toward its motion (the tilt eased in over the first quarter turn and
+    out over the last).
+    """
+    total = 2 * math.pi * SWIRL_TURNS
+    ease = math.pi / 2
+    poses = []
+    for a in np.linspace(0, total, CIRCLE_POINTS * SWIRL_TURNS + 1):
+        position = centre + SWIRL_RADIUS * np.array([math.cos(a) - 1.0, math.sin(a), 0.0])
+        tilt = SWIRL_TILT * min(1.0, a / ease, (total - a) / ease)
+        radial = np.array([math.cos(a), math.sin(a), 0.0])
+        poses.append((position, axis_rotation(radial, -tilt) @ level))
+    return poses
+
+
 def swirl(robot: Robot, cup: str, area: str) -> None:
     """Swirl the held ``cup`` in small circles above ``area`` (see the module docstring)."""
     robot.expect_holding(cup)
@@ -126,13 +185,9 @@ def swirl(robot: Robot, cup: str, area: str) -> None:
     centre = area_position(area)
     centre[:2] = pos[:2] if np.linalg.norm(pos[:2] - centre[:2]) < 0.1 else centre[:2]
     centre[2] = TABLE_TOP_Z + SWIRL_HEIGHT
-    circle = [
-        centre + SWIRL_RADIUS * np.array([math.cos(a) - 1.0, math.sin(a), 0.0])
-        for a in np.linspace(0, 2 * math.pi * SWIRL_TURNS, CIRCLE_POINTS * SWIRL_TURNS + 1)
-    ]
     carry = robot.paths.carry_path(*tcp_for(centre, level, offset), f"bringing {cup} down")
     swirling = robot.paths.pose_path(
-        [tcp_for(p, level, offset) for p in circle], "swirling", carry[-1]
+        [tcp_for(p, r, offset) for p, r in gyration(centre, level)], "swirling", carry[-1]
     )
     robot.follow(carry, f"bringing {cup} over {area}", glide=True)
     speed = _joint_speed(swirling, SWIRL_TURNS / SWIRL_RATE)

@@ -6,8 +6,9 @@ rim while tipping to :data:`ENTRY_TILT`, then tips on about the fixed mouth to i
 (:data:`POUR_TILT`, the spoon rolls :data:`SPOON_ROLL` about its handle), holds it
 (:data:`HOLD_TIME`), and goes back the same way. The tilt axis is the fingers' closing axis
 (the spoon's: its handle), so the wrist does the tipping; containers that pour from one side
-(the kettle's spout, the carton's opening, along their ``+x``) are turned to face the cup, round
-ones try the sides in :data:`SIDES` until one is reachable.
+(the kettle's spout, a package opening at its +x edge such as the carton's) are turned to face
+the cup, round ones try the sides in :data:`SIDES` until one is reachable. A package is held
+its container model's ``pour_back`` short of the cup's axis.
 
 Nothing is decided here about what got poured: the particles fall or stay by physics, and the
 goal checks count them. As a step (:func:`pour_and_check`), a stream that mostly missed every
@@ -33,28 +34,22 @@ from skillkg_env.sim.world.welds import release_pins
 
 POUR_HEIGHT = 0.04  # m, the mouth above the cup's rim while pouring
 # The mouth this far short of the cup's axis, m, tried in order: the stream leaves with some
-# speed toward the cup's far side (a carton's or a kettle's more than a can's).
-POUR_BACK = {
-    "kettle": (0.045, 0.035, 0.055),
-    "carton": (0.03, 0.02),
-    "sachet": (0.025, 0.015),
-    "bottle": (0.02, 0.01),
-    "spoon": (0.02, 0.01),
-}
+# speed toward the cup's far side (a kettle's more than a spoon's). A package's comes from its
+# catalogue container model (pour_back).
+POUR_BACK = {"kettle": (0.045, 0.035, 0.055), "spoon": (0.02, 0.01)}
 DEFAULT_BACK = (0.015, 0.005)  # m
 SAMPLE_SPACING = 0.01  # m, spacing of the points checked against the rim
 RIM_MARGIN = 0.012  # m, every part of the held object over the cup stays this far above the rim
 POUR_TILT = {
     "kettle": math.radians(115),
     "spoon": math.radians(100),
-    "tea_bag": math.radians(90),
+    "bag": math.radians(90),
 }  # rad, by kind
 DEFAULT_TILT = math.radians(170)  # rad, containers (nearly upside down)
 HOLD_TIME = {"kettle": 1.2, "spoon": 0.4}  # s, by kind
 DEFAULT_HOLD = 2.0  # s, containers (a narrow neck empties slowly)
 TILT_STEP = math.radians(10)  # rad, between the poses of the tipping motion
 SIDES = (0.0, math.pi / 2, -math.pi / 2, math.pi)  # rad, pour directions tried, from radial
-ONE_SIDED = ("kettle", "carton")  # pour along their own +x
 SPILL_FRACTION = 0.5  # a pour that lands more than this share of what left outside: spilled
 SETTLE_TIME = 0.3  # s, after a pour, before counting where its particles landed
 POUR_VELOCITY = np.full(6, 1.0)  # rad/s, joint speed limit while tipping
@@ -117,7 +112,7 @@ def _poses(
 
 def _mouth(world: World, name: str) -> np.ndarray:
     """World position of what the held object pours from (its ``mouth``; a tea bag's pouch)."""
-    site = "mouth" if world.objects[name].kind != "tea_bag" else "pouch"
+    site = "mouth" if world.objects[name].kind != "bag" else "pouch"
     return world.site(f"{name}/{site}")
 
 
@@ -149,6 +144,14 @@ def _directions(world: World, cup: str) -> list[float]:
     return [radial + side for side in SIDES]
 
 
+def _pour_back(world: World, name: str) -> tuple[float, ...]:
+    """How far short of the cup's axis the mouth is held, m, in the order to try."""
+    obj = world.objects[name]
+    if obj.container is not None:
+        return obj.container.pour_back
+    return POUR_BACK.get(obj.kind, DEFAULT_BACK)
+
+
 def pour(robot: Robot, name: str, cup: str) -> None:
     """Pour the held object ``name``'s content into ``cup`` (see the module docstring).
 
@@ -167,7 +170,7 @@ def pour(robot: Robot, name: str, cup: str) -> None:
     options = [
         (forward, direction, back, fallback)
         for fallback in (False, True)
-        for back in POUR_BACK.get(kind, DEFAULT_BACK)
+        for back in _pour_back(world, name)
         for forward in pour_forward(world, name, offset)
         for direction in _directions(world, cup)
     ]

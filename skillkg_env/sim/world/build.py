@@ -13,16 +13,18 @@ Simulation proxies (the catalogue keeps the real values; the choices are made in
 * **Particles** keep the catalogue's volume of a dose but are coarser: a particle has at
   least ``MIN_RADIUS`` (5 mm for dry forms, 6 mm for liquids) and the count is
   ``round(n (r / r_sim)^3)`` (80 liquid particles of 4 mm become 24 of 6 mm; 40 powder clumps
-  of 3 mm become 9 of 5 mm). Dry forms are ``powder`` particles, liquids ``liquid`` ones. A
-  particle's spin is damped (``SPIN_TIME``): a frictionless sphere would spin, and stay
-  awake, for ever.
-* **Stock containers** (jar, tin: the ones a dose is scooped from) are full: under two layers
-  of loose 4 mm particles (``STOCK_RADIUS``; the top layer half filled, so a spoon can dig) the
-  content is a solid plug of its colour; a stock jar has no neck (the catalogue's jar is
-  wide-mouthed, and a spoon must get in). A spoonful is ``SPOONFUL`` particles.
-* **Sachets** are simulated thicker than two particles (a 6 mm sachet cannot hold 10 mm
-  particles).
-* **Tea bags** lie flat (``TEA_BAG_SIZE``) with a stiff string standing up to their tag (a
+  of 3 mm become 9 of 5 mm). A form's ``phase`` (catalogue) makes them ``powder`` or
+  ``liquid`` particles. A particle's spin is damped (``SPIN_TIME``): a frictionless sphere
+  would spin, and stay awake, for ever.
+* **Packages** are built from their packaging's container model in the catalogue
+  (:mod:`~skillkg_env.sim.world.packages`).
+* **Stock containers** (``scoopable``: the ones a dose is scooped from) are full: under two
+  layers of loose 4 mm particles (``STOCK_RADIUS``; the top layer half filled, so a spoon can
+  dig) the content is a solid plug of its colour. A stock's serving in a prepared cup is
+  ``SPOONFUL`` particles.
+* **Thin boxes** (a sachet) are simulated thicker than two particles (a 6 mm sachet cannot
+  hold 10 mm particles).
+* **Bags** (tea bags) lie flat (``TEA_BAG_SIZE``) with a stiff string standing up to their tag (a
   real bag is lifted and dipped by its string; a rigid model needs the tag above the cup's
   rim to be grasped); the pouch is porous: liquid particles pass through it.
 * Light objects (the spoon, tea bags) get rotational armature (``LIGHT_ARMATURE``): welded
@@ -61,7 +63,7 @@ from skillkg_env.sim.world.layout import (
     layout_of,
     stock_floors,
 )
-from skillkg_env.sim.world.models import add_pin_welds, attach_tea_bag, fill, object_specs
+from skillkg_env.sim.world.models import add_pin_welds, fill, object_specs
 from skillkg_env.sim.world.randomization import (
     Randomization,
     draw_perception,
@@ -111,7 +113,7 @@ class World:
         perception_error: Fixed error added to each object's position when the robot reads it.
         seed: The trial seed.
         catalogue_water: The water entity (``water.o``).
-        forms: Each beverage substance's form (``powder``, ``sparkling_liquid``, ...).
+        carbonated: The substances whose form the catalogue declares carbonated.
         stock_floor: Height of each stock container's plug top in its own frame, m.
     """
 
@@ -128,12 +130,8 @@ class World:
     perception_error: dict[str, np.ndarray] = field(default_factory=dict)
     seed: int | None = None
     catalogue_water: str = "water.o"
-    forms: dict[str, str] = field(default_factory=dict)
+    carbonated: frozenset[str] = frozenset()
     stock_floor: dict[str, float] = field(default_factory=dict)
-
-    def form_of(self, substance: str) -> str:
-        """The form of a substance (``liquid`` for water)."""
-        return self.forms.get(substance, "liquid")
 
     def body(self, name: str) -> int:
         """Free body id of object ``name``."""
@@ -206,7 +204,7 @@ def _porous_tea_bags(model: mujoco.MjModel, layout: Layout) -> None:
     (:data:`LIQUID_BITS`) and pouches (:data:`POUCH_BITS`) such that both still collide with
     everything else (and liquid with liquid) but never with each other.
     """
-    bags = [n for n, o in layout.objects.items() if o.kind == "tea_bag"]
+    bags = [n for n, o in layout.objects.items() if o.kind == "bag"]
     if not bags:
         return
     liquid = {g.prefix for g in layout.groups if g.spec.phase == "liquid"}
@@ -264,10 +262,7 @@ def _base(catalogue: Catalogue, template: Template) -> _Base:
     for group in layout.groups:
         owned.setdefault(group.owner, []).append(group)
     specs = object_specs(layout, placements, owned)
-    root = build_scene([spec for spec in specs if spec.kind != "tea_bag"])
-    for spec in specs:
-        if spec.kind == "tea_bag":
-            attach_tea_bag(root, spec)
+    root = build_scene(specs)
     for name, groups in owned.items():
         fill(root, layout.objects[name], groups, placements[name], layout.rgba[name])
     add_pin_welds(root, layout)
@@ -337,7 +332,11 @@ def build_world(
         perception_error=perception,
         seed=seed,
         catalogue_water=catalogue.placeholders.get("water", "water.o"),
-        forms={f"{b}.o": catalogue.beverage(b).form for b in tpl.beverages},
+        carbonated=frozenset(
+            f"{b}.o"
+            for b in tpl.beverages
+            if catalogue.forms[catalogue.beverage(b).form].carbonated
+        ),
         stock_floor=stock_floors(layout, base.owned),
     )
     _drop_into_hosts(world, placements)

@@ -1,7 +1,8 @@
 """The fillable volumes of the containers, and which points lie in them.
 
-:func:`cavity` gives the volume a model of :mod:`~skillkg_env.sim.world.objects` can be filled
-in (object frame); :func:`in_cavity` tells which world points lie inside a container's volume.
+:func:`cavity` gives the volume a tool (:mod:`~skillkg_env.sim.world.objects`) or a package
+(:mod:`~skillkg_env.sim.world.packages`) can be filled in (object frame); :func:`in_cavity`
+tells which world points lie inside a container's volume.
 Particles are packed into cavities (:mod:`~skillkg_env.sim.world.particles`) and counted in
 them (:mod:`~skillkg_env.sim.world.queries`).
 """
@@ -13,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kg.makedrink.containers import Container
 from skillkg_env.sim.world import objects
 from skillkg_env.sim.world.objects import (
     BOTTOM,
-    SACHET_WALL,
     SPOON_FLOOR,
     WALL,
     extents,
@@ -45,30 +46,44 @@ class Cavity:
         return Cavity((cx, cy, cz + height / 2), (hx, hy, hz + height / 2), self.shape)
 
 
-def cavity(kind: str, size: Sequence[float]) -> Cavity | None:
-    """The fillable volume of a model built by ``FACTORIES[kind]`` with ``size``.
+def cavity(kind: str, size: Sequence[float], container: Container | None = None) -> Cavity | None:
+    """The fillable volume of a tool (``FACTORIES[kind]``) or a package built as ``container``.
+
+    Args:
+        kind: A tool's kind, or a package's body (``cylinder``, ``box``, ``bag``).
+        size: The object's extents, m.
+        container: A package's container model (``None`` for a tool).
 
     Returns:
-        The cavity in the object frame, or None for solid objects (the tea bag).
+        The cavity in the object frame, or None for a bag (solid to the particles it holds).
     """
+    if container is not None:
+        return _package_cavity(size, container)
     if kind not in objects.FACTORIES:
         raise ValueError(f"unknown object kind {kind!r}; choose one of {sorted(objects.FACTORIES)}")
-    if kind == "tea_bag":
-        return None
-    if kind in ("carton", "sachet"):
-        lx, ly, lz = extents(kind, size)
-        wall = SACHET_WALL if kind == "sachet" else WALL
-        top = lz - WALL if kind == "carton" else lz
-        half = ((lx - 2 * wall) / 2, (ly - 2 * wall) / 2, (top - BOTTOM) / 2)
-        return Cavity((0.0, 0.0, (BOTTOM + top) / 2), half, "box")
     if kind == "spoon":
         _, width, thickness = extents(kind, size)
         hx, hy = spoon_bowl(width)
         half = (hx - SPOON_FLOOR, hy - SPOON_FLOOR, (thickness - SPOON_FLOOR) / 2)
         return Cavity((0.0, 0.0, (SPOON_FLOOR + thickness) / 2), half, "box")
     radius, height = radius_height(kind, size)
-    top = {"kettle": 0.55 * height, "bottle": 0.7 * height - WALL}.get(kind, height - WALL)
+    top = 0.55 * height if kind == "kettle" else height - WALL
     r_in = radius - WALL
+    return Cavity((0.0, 0.0, (BOTTOM + top) / 2), (r_in, r_in, (top - BOTTOM) / 2), "cylinder")
+
+
+def _package_cavity(size: Sequence[float], container: Container) -> Cavity | None:
+    """A package's inside: up to its shoulder (a necked body), else to under its top."""
+    if container.body == "bag":
+        return None
+    lx, ly, lz = extents(container.body, size)
+    wall = container.wall
+    if container.body == "box":
+        top = lz - wall if container.opening < 1 else lz
+        half = ((lx - 2 * wall) / 2, (ly - 2 * wall) / 2, (top - BOTTOM) / 2)
+        return Cavity((0.0, 0.0, (BOTTOM + top) / 2), half, "box")
+    top = (container.neck * lz if container.neck < 1 else lz) - wall
+    r_in = lx / 2 - wall
     return Cavity((0.0, 0.0, (BOTTOM + top) / 2), (r_in, r_in, (top - BOTTOM) / 2), "cylinder")
 
 

@@ -13,19 +13,18 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from kg.errors import DataFormatError
+from kg.makedrink.containers import Container
 from kg.makedrink.fields import COLOURS
 from kg.makedrink.model import Beverage, Catalogue, Template
 from kg.makedrink.rules import initial_state
 from skillkg_env.sim.world.cavities import Cavity, cavity
+from skillkg_env.sim.world.packages import TEA_BAG_SIZE
 from skillkg_env.sim.world.particles import PARTICLE_GAP, ParticleSpec, pack
 
 MIN_RADIUS = {"liquid": 0.006, "powder": 0.005}  # m, smallest simulated particle per phase
-LIQUID_FORMS = ("liquid", "sparkling_liquid")
 DENSITY = {"liquid": 1000.0, "powder": 400.0}  # kg/m^3
-SACHET_EXTRA = 0.005  # m, sachet thickness beyond two particle radii (walls + clearance)
-TEA_BAG_SIZE = (0.04, 0.04, 0.01)  # m, a tea bag lying flat: pouch x, y, thickness
-TEA_BAG_STRING = 0.075  # m, the (stiff) string rising from the pouch's centre to its tag
-TEA_BAG_TAG = (0.02, 0.002, 0.024)  # m, the paper tag on top of the string: x, y, z extents
+BOX_CLEARANCE = 0.002  # m, a thin box's inside beyond two particle radii (it is thickened)
 STOCK_LAYERS = 2  # layers of loose particles on top of a stock container's plug
 STOCK_RADIUS = 0.004  # m, particles of a stock container (and of a spoonful of it)
 STOCK_TOP_FILL = 0.5  # share of the top loose layer filled (from the centre): room to dig
@@ -42,10 +41,12 @@ class SimObject:
     Attributes:
         entity: Its knowledge-graph entity, e.g. ``cup.o`` or ``coffee_a.o``.
         name: Its simulation name (the entity without suffix), e.g. ``cup``.
-        kind: The model factory kind (``cup``, ``kettle``, ``spoon`` or a packaging).
+        kind: A tool's kind (``cup``, ``kettle``, ``spoon``) or a package's container body
+            (``cylinder``, ``box``, ``bag``).
         size: The simulated extents, m (see :mod:`skillkg_env.sim.world.objects`).
         area: Area it starts on, or ``None`` when it starts inside another object.
         host: Simulation name of the object it starts inside (a tea bag in the cup), if any.
+        container: A package's container model (``None`` for a tool).
     """
 
     entity: str
@@ -54,6 +55,15 @@ class SimObject:
     size: tuple[float, float, float]
     area: str | None
     host: str | None = None
+    container: Container | None = None
+
+    @property
+    def holds_particles(self) -> bool:
+        """Whether its content is simulated as particles.
+
+        A tool's is, and a package's that is loose or a stock; a bag's leaves stay in it.
+        """
+        return self.container is None or self.container.tippable or self.container.scoopable
 
 
 @dataclass(frozen=True)
@@ -90,12 +100,31 @@ def _rgba(value: object, default: tuple[float, float, float, float]) -> tuple[fl
     return default
 
 
-def _sim_size(beverage: Beverage, radius: float) -> tuple[float, float, float]:
+def container_of(catalogue: Catalogue, beverage: Beverage) -> Container:
+    """The container model of the beverage's packaging.
+
+    Raises:
+        DataFormatError: If its packaging has none, naming the entry and field.
+    """
+    container = catalogue.packagings[beverage.packaging].container
+    if container is None:
+        raise DataFormatError(
+            catalogue.path,
+            f"field 'container': packaging {beverage.packaging!r} (of beverage "
+            f"{beverage.key!r}) has no container model; add a [packagings."
+            f'{beverage.packaging}.container] table (body = "cylinder", "box" or "bag", ...)',
+            entry=f"packagings.{beverage.packaging}",
+        )
+    return container
+
+
+def sim_size(beverage: Beverage, container: Container, radius: float) -> tuple[float, float, float]:
+    """The simulated extents: a bag lies flat; a thin box is thickened to hold its particles."""
     x, y, z = beverage.size
-    if beverage.packaging == "sachet":
-        return (x, max(y, 2 * radius + SACHET_EXTRA), z)
-    if beverage.packaging == "tea_bag":
+    if container.body == "bag":
         return TEA_BAG_SIZE
+    if container.body == "box" and container.tippable:
+        return (x, max(y, 2 * radius + 2 * container.wall + BOX_CLEARANCE), z)
     return (x, y, z)
 
 
@@ -123,13 +152,14 @@ class Stock:
     count: int
 
 
-def stock_geometry(kind: str, size: tuple[float, float, float], radius: float) -> Stock:
-    """The plug and the loose layers of a full stock container of ``kind`` and ``size``.
+def stock_geometry(obj: SimObject, radius: float) -> Stock:
+    """The plug and the loose layers of a full stock container ``obj``.
 
     Raises:
         ValueError: If the container is too shallow for :data:`STOCK_LAYERS` layers.
     """
-    space = cavity(kind, size)
+    kind, size = obj.kind, obj.size
+    space = cavity(kind, size, obj.container)
     cz, hz = space.center[2], space.half_extents[2]
     top = cz + hz - STOCK_HEADROOM
     gap = PARTICLE_GAP  # m, the packing clearance of pack
@@ -137,7 +167,10 @@ def stock_geometry(kind: str, size: tuple[float, float, float], radius: float) -
     plug_top = top - loose_height
     bottom = cz - hz
     if plug_top <= bottom:
-        raise ValueError(f"a {kind} of size {size} m is too small for {STOCK_LAYERS} layers")
+        raise ValueError(
+            f"{obj.name}: a {kind} of size {size} m is too shallow for {STOCK_LAYERS} layers of "
+            f"{radius} m particles over a plug"
+        )
     r_in = space.half_extents[0]
     loose = Cavity((0.0, 0.0, (plug_top + top) / 2), (r_in, r_in, loose_height / 2), space.shape)
     layer = _layer_capacity(loose, radius)
@@ -178,6 +211,7 @@ def layout_of(catalogue: Catalogue, template: Template) -> Layout:
         where = place.get(entity)
         area = where.split(".")[0] if where is not None and where.endswith(".l") else None
         host = where.split(".")[0] if where is not None and where.endswith(".o") else None
+        container = None
         if entity in tools:
             props = catalogue.objects[entity].properties
             kind, size = tools[entity], tuple(float(v) for v in props["size"])
@@ -185,16 +219,17 @@ def layout_of(catalogue: Catalogue, template: Template) -> Layout:
             masses[name] = float(props["mass"])
         else:
             beverage = catalogue.beverage(entity)
+            container = container_of(catalogue, beverage)
             spec = particle_spec(catalogue, entity, beverage.colour)
             radius[entity] = spec.radius
-            kind, size = beverage.packaging, _sim_size(beverage, spec.radius)
+            kind, size = container.body, sim_size(beverage, container, spec.radius)
             rgba[name], masses[name] = beverage.colour, beverage.mass
-        sim_objects[name] = SimObject(entity, name, kind, size, area, host)
+        sim_objects[name] = SimObject(entity, name, kind, size, area, host, container)
     groups, doses = [], {}
     for fact in sorted(f for f in state.facts if f[0] == "contains"):
         container, substance = fact[1].split(".")[0], fact[2]
         holder = sim_objects.get(container)
-        if holder is None or holder.kind == "tea_bag" or substance not in (water, *radius):
+        if holder is None or not holder.holds_particles or substance not in (water, *radius):
             continue  # the leaves stay in their bag; unknown containers hold nothing here
         if substance == water:
             spec = particle_spec(catalogue, water, WATER_RGBA)
@@ -203,13 +238,16 @@ def layout_of(catalogue: Catalogue, template: Template) -> Layout:
             continue
         beverage = catalogue.beverage(substance)
         spec = particle_spec(catalogue, substance, beverage.colour)
-        if beverage.packaging == "tea_bag":
-            continue  # the bag itself is the serving (at(bag, cup))
-        stock = is_stock(beverage)
+        package = container_of(catalogue, beverage)
+        if package.droppable:
+            continue  # the package itself is the serving (at(bag, cup))
+        if not (package.tippable or package.scoopable):
+            continue  # its content stays in the package
+        stock = package.scoopable
         if stock:
             spec = stock_spec(spec)
         if stock and container == beverage.key:
-            count = stock_geometry(holder.kind, holder.size, spec.radius).count
+            count = stock_geometry(holder, spec.radius).count
             groups.append(ParticleGroup(substance, container, with_count(spec, count), True))
         elif stock:
             groups.append(ParticleGroup(substance, container, with_count(spec, SPOONFUL)))
@@ -218,7 +256,8 @@ def layout_of(catalogue: Catalogue, template: Template) -> Layout:
     for beverage_key in template.beverages:
         beverage = catalogue.beverage(beverage_key)
         spec = particle_spec(catalogue, beverage.name, beverage.colour)
-        doses.setdefault(beverage.name, SPOONFUL if is_stock(beverage) else spec.count)
+        stock = container_of(catalogue, beverage).scoopable
+        doses.setdefault(beverage.name, SPOONFUL if stock else spec.count)
     doses.setdefault(water, particle_spec(catalogue, water, WATER_RGBA).count)
     return Layout(sim_objects, rgba, masses, groups, doses)
 
@@ -242,7 +281,7 @@ def stock_floors(layout: Layout, owned: Mapping[str, list[ParticleGroup]]) -> di
     for name, groups in owned.items():
         if any(g.stock for g in groups):
             obj = layout.objects[name]
-            stock = stock_geometry(obj.kind, obj.size, max(g.spec.radius for g in groups))
+            stock = stock_geometry(obj, max(g.spec.radius for g in groups))
             floors[name] = stock.plug_center_z + stock.plug_half_height
     return floors
 
@@ -258,13 +297,7 @@ def particle_spec(catalogue: Catalogue, substance: str, rgba: tuple[float, ...])
         )
     else:
         form = catalogue.forms[catalogue.beverage(substance).form]
-        radius, count = form.particle_radius, form.particles_per_dose
-        phase = "liquid" if form.key in LIQUID_FORMS else "powder"
+        radius, count, phase = form.particle_radius, form.particles_per_dose, form.phase
     sim_radius = max(radius, MIN_RADIUS[phase])
     sim_count = max(1, round(count * (radius / sim_radius) ** 3))
     return ParticleSpec(sim_count, sim_radius, tuple(rgba), phase, DENSITY[phase])
-
-
-def is_stock(beverage: Beverage) -> bool:
-    """Whether the beverage's package is a stock a dose is scooped from (jar, tin)."""
-    return beverage.packaging in ("jar", "tin")

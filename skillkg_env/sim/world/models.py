@@ -1,10 +1,9 @@
-"""MJCF pieces the world adds to a scene: particles, stock plugs, pin welds, the tea bag.
+"""MJCF pieces the world adds to a scene: particles, stock plugs, pin welds.
 
 :func:`skillkg_env.sim.world.scene.build_scene` composes the platform, the robot and the
-objects; the world then fills the containers (:func:`fill`), declares the scoop's inactive pin
-welds (:func:`add_pin_welds`), attaches its tea bags (:func:`attach_tea_bag`, a model of this
-module: :func:`tea_bag_on_string`); the world then rewrites the ``home`` keyframe
-(:func:`skillkg_env.sim.world.scene.add_home_key`).
+objects (:func:`object_specs`); the world then fills the containers (:func:`fill`) and
+declares the scoop's inactive pin welds (:func:`add_pin_welds`); the world then rewrites the
+``home`` keyframe (:func:`skillkg_env.sim.world.scene.add_home_key`).
 """
 
 from __future__ import annotations
@@ -21,8 +20,6 @@ from skillkg_env.sim.world.cavities import cavity as container_cavity
 from skillkg_env.sim.world.layout import (
     DENSITY,
     MIN_EMPTY_MASS_FRACTION,
-    TEA_BAG_STRING,
-    TEA_BAG_TAG,
     Layout,
     ParticleGroup,
     SimObject,
@@ -30,7 +27,7 @@ from skillkg_env.sim.world.layout import (
     stock_geometry,
 )
 from skillkg_env.sim.world.particles import add_particles, pack
-from skillkg_env.sim.world.scene import ObjectSpec, Placement, attach_object, spawn_position
+from skillkg_env.sim.world.scene import ObjectSpec, Placement, spawn_position
 from skillkg_env.sim.world.welds import PIN_SOLREF
 
 
@@ -74,7 +71,18 @@ def object_specs(
             area = host.area if host is not None and host.area else "production_area"
             offset = (offset[0] + 0.1, offset[1] + 0.1)
         specs.append(
-            ObjectSpec(name, obj.kind, obj.size, mass, layout.rgba[name], area, None, offset, yaw)
+            ObjectSpec(
+                name,
+                obj.kind,
+                obj.size,
+                mass,
+                layout.rgba[name],
+                area,
+                None,
+                offset,
+                yaw,
+                obj.container,
+            )
         )
     return specs
 
@@ -93,10 +101,11 @@ def fill(
     base = spawn_position(obj.area, offset)
     stock = None
     if any(g.stock for g in groups):
-        stock = stock_geometry(obj.kind, obj.size, max(g.spec.radius for g in groups))
+        stock = stock_geometry(obj, max(g.spec.radius for g in groups))
         _add_stock_plug(root, obj, stock, groups[0].spec.rgba)
-        _widen_mouth(root, obj)
-    cavity = stock.loose if stock is not None else container_cavity(obj.kind, obj.size)
+    cavity = (
+        stock.loose if stock is not None else container_cavity(obj.kind, obj.size, obj.container)
+    )
     radius = max(g.spec.radius for g in groups)
     centres = pack(cavity, sum(g.spec.count for g in groups), radius)
     centres = centres @ yaw_rotation(yaw).T + base
@@ -104,13 +113,6 @@ def fill(
     for group in groups:
         add_particles(root, group.prefix, group.spec, centres[start : start + group.spec.count])
         start += group.spec.count
-
-
-def _widen_mouth(root: mjcf.RootElement, obj: SimObject) -> None:
-    """Remove a stock jar's neck: the catalogue's jar is wide-mouthed, a spoon must get in."""
-    for geom in root.find_all("geom"):
-        if geom.full_identifier.startswith(f"{obj.name}/neck_"):
-            geom.remove()
 
 
 def add_pin_welds(root: mjcf.RootElement, layout: Layout) -> None:
@@ -132,70 +134,3 @@ def add_pin_welds(root: mjcf.RootElement, layout: Layout) -> None:
                 active=False,
                 solref=PIN_SOLREF,
             )
-
-
-def attach_tea_bag(root: mjcf.RootElement, spec: ObjectSpec) -> None:
-    """Attach a :func:`tea_bag_on_string` as the scene attaches its objects."""
-    model = tea_bag_on_string(spec.name, spec.size, spec.mass, spec.rgba)
-    attach_object(root, model, spec.name, spawn_position(spec.area, spec.offset), spec.yaw)
-
-
-def tea_bag_on_string(
-    name: str, size: tuple[float, float, float], mass: float, rgba: tuple[float, ...]
-) -> mjcf.RootElement:
-    """A tea bag lying flat whose stiff string stands up from the pouch to a paper tag.
-
-    The simulation's tea bag (see the module docstring): a real bag is lifted, dipped and
-    hung over the rim by its string; a rigid string that stands straight up lets a top-down
-    gripper hold the tag above a cup's rim while the pouch is inside. The tag is a vertical
-    plate thin along y (the fingers close along y); ``grasp`` is its centre.
-    """
-    lx, ly, lz = size
-    tx, ty, tz = TEA_BAG_TAG
-    root = mjcf.RootElement(model=name)
-    root.asset.add("material", name="material", rgba=list(rgba))
-    root.asset.add("material", name="tag_material", rgba=[0.95, 0.95, 0.9, 1.0])
-    root.default.geom.set_attributes(
-        contype=1,
-        conaffinity=1,
-        condim=3,
-        friction=objects.OBJECT_FRICTION,
-        solref=objects.OBJECT_SOLREF,
-        material="material",
-    )
-    volumes = {
-        "pouch": lx * ly * lz,
-        "string": math.pi * 0.001**2 * TEA_BAG_STRING,
-        "tag": tx * ty * tz,
-    }
-    total = sum(volumes.values())
-    body = root.worldbody
-    body.add(
-        "geom",
-        name="pouch",
-        type="box",
-        size=[lx / 2, ly / 2, lz / 2],
-        pos=[0, 0, lz / 2],
-        mass=mass * volumes["pouch"] / total,
-    )
-    top = lz + TEA_BAG_STRING
-    body.add(
-        "geom",
-        name="string",
-        type="capsule",
-        size=[0.001],
-        fromto=[0, 0, lz, 0, 0, top],
-        mass=mass * volumes["string"] / total,
-    )
-    body.add(
-        "geom",
-        name="tag",
-        type="box",
-        size=[tx / 2, ty / 2, tz / 2],
-        pos=[0, 0, top + tz / 2],
-        mass=mass * volumes["tag"] / total,
-        material="tag_material",
-    )
-    body.add("site", name="grasp", pos=[0, 0, top + tz / 2], size=[0.004], group=4)
-    body.add("site", name="pouch", pos=[0, 0, lz / 2], size=[0.004], group=4)
-    return root

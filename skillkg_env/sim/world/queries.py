@@ -25,17 +25,18 @@ HEAP_SLACK = 0.005  # m, tolerance of "a particle heaped in a container's openin
 def cavity_of(world: World, name: str) -> Cavity | None:
     """Object ``name``'s cavity (object frame), ``None`` for a solid object (a tea bag)."""
     obj = world.objects[name]
-    return cavity(obj.kind, obj.size)
+    return cavity(obj.kind, obj.size, obj.container)
 
 
 def inside(
     world: World, ids: np.ndarray, container: str, slack: float = INSIDE_SLACK
 ) -> np.ndarray:
     """Mask of the particles ``ids`` inside ``container``'s cavity now."""
-    if ids.size == 0 or world.objects[container].kind == "tea_bag":
+    space = cavity_of(world, container)
+    if ids.size == 0 or space is None:
         return np.zeros(ids.size, dtype=bool)
     pos, rot = world.pose(container)
-    return in_cavity(world.data.xpos[ids], pos, rot, cavity_of(world, container), slack)
+    return in_cavity(world.data.xpos[ids], pos, rot, space, slack)
 
 
 def all_particles(world: World) -> np.ndarray:
@@ -47,7 +48,7 @@ def all_particles(world: World) -> np.ndarray:
 def contents(world: World, container: str) -> np.ndarray:
     """Body ids of the particles inside ``container`` now (none in a tea bag)."""
     every = all_particles(world)
-    if every.size == 0 or world.objects[container].kind == "tea_bag":
+    if every.size == 0 or cavity_of(world, container) is None:
         return np.zeros(0, dtype=int)
     return every[inside(world, every, container)]
 
@@ -62,10 +63,11 @@ def spilled(world: World, ids: np.ndarray) -> np.ndarray:
     if ids.size == 0:
         return out
     points = world.data.xpos[ids]
-    for name, obj in world.objects.items():
-        if obj.kind == "tea_bag":
+    for name in world.objects:
+        space = cavity_of(world, name)
+        if space is None:
             continue
-        heaped = cavity_of(world, name).heaped(HEAP_HEIGHT)
+        heaped = space.heaped(HEAP_HEIGHT)
         pos, rot = world.pose(name)
         out &= ~in_cavity(points, pos, rot, heaped, slack=HEAP_SLACK)
     return out
@@ -83,5 +85,8 @@ def upright(world: World, name: str, max_tilt: float) -> bool:
 
 def point_inside(world: World, point: np.ndarray, container: str, slack: float) -> bool:
     """Whether a world ``point`` lies in ``container``'s cavity (within ``slack`` m)."""
+    space = cavity_of(world, container)
+    if space is None:
+        return False
     pos, rot = world.pose(container)
-    return bool(in_cavity(point[None], pos, rot, cavity_of(world, container), slack)[0])
+    return bool(in_cavity(point[None], pos, rot, space, slack)[0])

@@ -13,17 +13,19 @@ base (:mod:`skillkg_env.sim.world.welds`).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 from dm_control import mjcf
 
+from kg.makedrink.containers import DEFAULT_CONTAINERS, Container
 from skillkg_env.sim.frames import yaw_quat, yaw_rotation
 from skillkg_env.sim.naming import GRIPPER_PREFIX, PARTICLE_TAG, object_frame
 from skillkg_env.sim.robot import model as robot
 from skillkg_env.sim.world import objects
 from skillkg_env.sim.world.cavities import cavity
+from skillkg_env.sim.world.packages import package
 from skillkg_env.sim.world.particles import ParticleSpec, add_particles, pack
 from skillkg_env.sim.world.welds import add_grasp_weld
 
@@ -53,8 +55,10 @@ class ObjectSpec:
 
     Attributes:
         name: Unique name; its elements are named ``<name>/...``.
-        kind: A tool (``cup``, ``kettle``, ``spoon``) or a packaging (``jar``, ``tin``,
-            ``sachet``, ``tea_bag``, ``can``, ``bottle``, ``carton``).
+        kind: A tool (``cup``, ``kettle``, ``spoon``), a package's container body
+            (``cylinder``, ``box``, ``bag``) with ``container`` given, or the key of a packaged
+            catalogue's packaging (``jar``, ``can``, ...: :func:`resolve_spec` gives it that
+            packaging's default container model).
         size: Extents (x, y, z) in m, as the catalogue gives them (see
             :mod:`skillkg_env.sim.world.objects`; round objects: diameter, diameter, height).
         mass: Mass of the empty object, kg.
@@ -63,6 +67,8 @@ class ObjectSpec:
         particles: Contents (a liquid or powder), or None when empty.
         offset: Position of the object's base centre relative to the area centre, x y in m.
         yaw: Rotation about the vertical, rad (0: the object's +x along world +x).
+        container: A package's container model (:mod:`skillkg_env.sim.world.packages`);
+            ``None`` for a tool.
     """
 
     name: str
@@ -74,6 +80,7 @@ class ObjectSpec:
     particles: ParticleSpec | None = None
     offset: tuple[float, float] = (0.0, 0.0)
     yaw: float = 0.0
+    container: Container | None = None
 
 
 def area_position(area: str) -> np.ndarray:
@@ -109,6 +116,19 @@ def attach_object(
     return frame
 
 
+def resolve_spec(spec: ObjectSpec) -> ObjectSpec:
+    """``spec`` with a packaging key as its kind turned into that packaging's container model.
+
+    A kind that is the key of a packaged catalogue's packaging
+    (:data:`~kg.makedrink.containers.DEFAULT_CONTAINERS`) and no container given stands for
+    that packaging's default model; any other spec is returned as it is.
+    """
+    if spec.container is None and spec.kind in DEFAULT_CONTAINERS:
+        container = DEFAULT_CONTAINERS[spec.kind]
+        return replace(spec, kind=container.body, container=container)
+    return spec
+
+
 def _validate(specs: Sequence[ObjectSpec]) -> None:
     seen: set[str] = set()
     for spec in specs:
@@ -119,13 +139,19 @@ def _validate(specs: Sequence[ObjectSpec]) -> None:
         if spec.name in seen or spec.name in ("ur5", *AREAS, "table", "floor"):
             raise ValueError(f"object name {spec.name!r} is already used in the scene")
         seen.add(spec.name)
-        if spec.kind not in objects.FACTORIES:
+        if spec.container is None and spec.kind not in objects.FACTORIES:
             raise ValueError(
-                f"object {spec.name!r}: unknown kind {spec.kind!r}; "
-                f"choose one of {sorted(objects.FACTORIES)}"
+                f"object {spec.name!r}: unknown kind {spec.kind!r}; choose one of "
+                f"{sorted(objects.FACTORIES)}, a packaging of {sorted(DEFAULT_CONTAINERS)}, "
+                "or give a package's container model"
+            )
+        if spec.container is not None and spec.kind != spec.container.body:
+            raise ValueError(
+                f"object {spec.name!r}: a package's kind is its container body "
+                f"{spec.container.body!r}, got {spec.kind!r}"
             )
         area_position(spec.area)
-        if spec.particles is not None and cavity(spec.kind, spec.size) is None:
+        if spec.particles is not None and cavity(spec.kind, spec.size, spec.container) is None:
             raise ValueError(f"object {spec.name!r}: a {spec.kind} cannot hold particles")
 
 
@@ -153,16 +179,21 @@ def build_scene(specs: Sequence[ObjectSpec] = ()) -> mjcf.RootElement:
         ValueError: On a duplicate or malformed name, an unknown kind or area, or particles
             that do not fit their container.
     """
+    specs = [resolve_spec(spec) for spec in specs]
     _validate(specs)
     root = mjcf.from_path(str(PLATFORM_XML))
     arm = _robot()
     root.find("site", "robot_mount").attach(arm)
     for spec in specs:
-        model = objects.FACTORIES[spec.kind](spec.name, spec.size, spec.mass, spec.rgba)
+        if spec.container is not None:
+            model = package(spec.name, spec.size, spec.mass, spec.rgba, spec.container)
+        else:
+            model = objects.FACTORIES[spec.kind](spec.name, spec.size, spec.mass, spec.rgba)
         base = spawn_position(spec.area, spec.offset)
         attach_object(root, model, spec.name, base, spec.yaw)
         if spec.particles is not None:
-            local = pack(cavity(spec.kind, spec.size), spec.particles.count, spec.particles.radius)
+            space = cavity(spec.kind, spec.size, spec.container)
+            local = pack(space, spec.particles.count, spec.particles.radius)
             rotation = yaw_rotation(spec.yaw)
             add_particles(root, spec.name, spec.particles, local @ rotation.T + base)
     add_home_key(root)

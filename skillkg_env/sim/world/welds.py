@@ -16,7 +16,9 @@ The relative pose is written into ``model.eq_data`` (so it is per model, not per
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -102,3 +104,200 @@ def release_pins(model: mujoco.MjModel, data: mujoco.MjData, spoon: str) -> int:
         count += int(data.eq_active[weld])
         data.eq_active[weld] = 0
     return count
+
+
+# ---------------------------------------------------------------------------- grasp limit
+PAD_COMPLIANCE = 0.001  # m, how far the rubber pads give: a face point this close touches
+PATCH_GRID = (7, 9)  # sample points across each pad face (its width, its height)
+COMPLIANCE_STEPS = 5  # depths sampled from the pad's face to PAD_COMPLIANCE beyond it
+MIN_PATCH_AREA = 4e-5  # m^2 (40 mm^2), the least contact patch of a pad that engages a grasp
+
+
+@dataclass(frozen=True)
+class Patch:
+    """Where one pad touches an object: its real contact patch, in the pad face's plane.
+
+    Attributes:
+        area: Patch area, m^2.
+        twist_radius: Mean distance of the patch from its centroid, m (torsional friction).
+        half_width: Half extent of the patch across the pad (pad x), m.
+        half_height: Half extent along the pad's height (pad z), m.
+    """
+
+    area: float
+    twist_radius: float
+    half_width: float
+    half_height: float
+
+
+def _inside_geom(model: mujoco.MjModel, data: mujoco.MjData, geom: int, points: np.ndarray):
+    """Which world ``points`` lie inside geom ``geom`` (boxes, cylinders, capsules, spheres)."""
+    local = (points - data.geom_xpos[geom]) @ data.geom_xmat[geom].reshape(3, 3)
+    size = model.geom_size[geom]
+    kind = model.geom_type[geom]
+    if kind == mujoco.mjtGeom.mjGEOM_BOX:
+        return np.all(np.abs(local) <= size, axis=1)
+    if kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return (np.hypot(local[:, 0], local[:, 1]) <= size[0]) & (np.abs(local[:, 2]) <= size[1])
+    if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        z = np.clip(local[:, 2], -size[1], size[1])
+        return np.hypot(np.hypot(local[:, 0], local[:, 1]), local[:, 2] - z) <= size[0]
+    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return np.linalg.norm(local, axis=1) <= size[0]
+    centre, half = model.geom_aabb[geom, :3], model.geom_aabb[geom, 3:]
+    return np.all(np.abs(local - centre) <= half, axis=1)
+
+
+def contact_patch(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    pad: int,
+    body: int,
+    toward: np.ndarray,
+) -> Patch:
+    """The contact patch of pad geom ``pad`` on the object whose root body is ``body``.
+
+    The pad's face toward ``toward`` (a point between the pads) is sampled on a
+    :data:`PATCH_GRID`; a sample touches when, at its place on the face or pushed up to
+    :data:`PAD_COMPLIANCE` into the object, it lies inside one of the object's geoms.
+    """
+    rotation = data.geom_xmat[pad].reshape(3, 3)
+    centre, half = data.geom_xpos[pad], model.geom_size[pad]
+    side = 1.0 if np.dot(toward - centre, rotation[:, 1]) >= 0 else -1.0
+    nu, nv = PATCH_GRID
+    u = (np.arange(nu) + 0.5) / nu * 2 * half[0] - half[0]
+    v = (np.arange(nv) + 0.5) / nv * 2 * half[2] - half[2]
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    geoms = [
+        g
+        for g in range(model.ngeom)
+        if model.body_rootid[model.geom_bodyid[g]] == body
+        and (model.geom_contype[g] or model.geom_conaffinity[g])
+    ]
+    touching = np.zeros(uu.size, dtype=bool)
+    for depth in np.linspace(0.0, PAD_COMPLIANCE, COMPLIANCE_STEPS):  # thin walls included
+        face = np.stack([uu.ravel(), np.full(uu.size, side * (half[1] + depth)), vv.ravel()])
+        points = centre + (rotation @ face).T
+        for g in geoms:
+            touching |= _inside_geom(model, data, g, points)
+    if not touching.any():
+        return Patch(0.0, 0.0, 0.0, 0.0)
+    cell = (2 * half[0] / nu) * (2 * half[2] / nv)
+    plane = np.stack([uu.ravel(), vv.ravel()], axis=1)[touching]
+    radius = float(np.linalg.norm(plane - plane.mean(axis=0), axis=1).mean())
+    extent = (plane.max(axis=0) - plane.min(axis=0)) / 2 + np.array([half[0] / nu, half[2] / nv])
+    return Patch(float(touching.sum() * cell), radius, float(extent[0]), float(extent[1]))
+
+
+@dataclass(frozen=True)
+class GraspLimit:
+    """What a grasp can hold by friction, from its pads' normal forces and contact patches.
+
+    The grasp weld holds the object rigidly; this is what the pads could hold instead
+    (soft-finger model: Coulomb friction over each pad's patch). In the tcp frame (y: the
+    fingers' closing axis, z: the approach):
+
+    * ``force``: the load along the pads' faces (x, z), friction of both pads:
+      mu (N_left + N_right);
+    * ``twist``: the torque about the closing axis, torsional friction over the patches:
+      mu (N_left r_left + N_right r_right), r a patch's mean distance from its centroid;
+    * ``tilt_x``, ``tilt_z``: the torque about a face axis: the couple of opposite friction
+      forces on the two pads a grip ``width`` apart, mu min(N) width, plus each pad's normal
+      force shifting across its patch (its half extent across that axis).
+
+    :meth:`load` is the grasp's utilisation of these: the load's components over their
+    limits, combined as an ellipsoid (a limit surface); above 1 the object slips.
+    """
+
+    friction: float
+    normal: tuple[float, float]
+    patches: tuple[Patch, Patch]
+    width: float
+
+    @property
+    def force(self) -> float:
+        """Largest load along the pad faces, N."""
+        return self.friction * sum(self.normal)
+
+    @property
+    def twist(self) -> float:
+        """Largest torque about the closing axis, N m."""
+        pairs = zip(self.normal, self.patches, strict=True)
+        return self.friction * sum(n * p.twist_radius for n, p in pairs)
+
+    def tilt(self, axis: int) -> float:
+        """Largest torque about the tcp's x (``axis`` 0) or z (2) axis, N m."""
+        couple = self.friction * min(self.normal) * self.width
+        shift = sum(
+            n * (p.half_height if axis == 0 else p.half_width)
+            for n, p in zip(self.normal, self.patches, strict=True)
+        )
+        return couple + shift
+
+    def load(self, force: np.ndarray, torque: np.ndarray) -> float:
+        """The utilisation of the grasp by a wrench (tcp frame: N, N m about the tcp)."""
+        parts = (
+            math.hypot(force[0], force[2]) / max(self.force, 1e-9),
+            abs(torque[1]) / max(self.twist, 1e-9),
+            abs(torque[0]) / max(self.tilt(0), 1e-9),
+            abs(torque[2]) / max(self.tilt(2), 1e-9),
+        )
+        return math.sqrt(sum(p * p for p in parts))
+
+
+def pad_contacts(model: mujoco.MjModel, data: mujoco.MjData, pad: int, body: int) -> np.ndarray:
+    """Indices of the contacts between pad geom ``pad`` and the object rooted at ``body``."""
+    n = data.ncon
+    g1, g2 = data.contact.geom1[:n], data.contact.geom2[:n]
+    other = np.where(g1 == pad, g2, np.where(g2 == pad, g1, -1))
+    valid = other >= 0
+    hits = np.zeros(n, dtype=bool)
+    hits[valid] = model.body_rootid[model.geom_bodyid[other[valid]]] == body
+    return np.flatnonzero(hits)
+
+
+def normal_force(model: mujoco.MjModel, data: mujoco.MjData, contacts: np.ndarray) -> float:
+    """Sum of the normal forces of ``contacts``, N."""
+    out = np.zeros(6)
+    total = 0.0
+    for i in contacts:
+        mujoco.mj_contactForce(model, data, int(i), out)
+        total += float(out[0])
+    return total
+
+
+def grasp_wrench(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    weld: int,
+    body: int,
+    contacts: np.ndarray,
+    tcp_pos: np.ndarray,
+    tcp_rot: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The wrench the grasp (its weld and the pads' ``contacts``) applies to the object.
+
+    Read from the constraint forces of the last step: the weld's and the contacts' rows of
+    ``efc_force`` mapped to the object's free joint. Returned in the tcp frame: force (N) and
+    torque about the tcp (N m).
+    """
+    rows = (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == weld)
+    if contacts.size:
+        contact_rows = np.isin(
+            data.efc_type,
+            (
+                mujoco.mjtConstraint.mjCNSTR_CONTACT_PYRAMIDAL,
+                mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC,
+                mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS,
+            ),
+        ) & np.isin(data.efc_id, contacts)
+        rows |= contact_rows
+    force = np.where(rows, data.efc_force, 0.0)
+    generalised = np.zeros(model.nv)
+    mujoco.mj_mulJacTVec(model, data, generalised, force)
+    adr = model.jnt_dofadr[model.body_jntadr[body]]
+    world_force = generalised[adr : adr + 3]
+    rotation = data.xmat[body].reshape(3, 3)
+    torque = rotation @ generalised[adr + 3 : adr + 6]  # about the body's origin
+    torque = torque + np.cross(data.xpos[body] - tcp_pos, world_force)
+    return tcp_rot.T @ world_force, tcp_rot.T @ torque

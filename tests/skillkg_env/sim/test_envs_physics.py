@@ -10,6 +10,7 @@ from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.wrappers import RecordVideo
 
 import skillkg_env  # noqa: F401
+from skillkg_env.sim.motion.errors import REASONS
 
 
 def _right_and_wrong(env: gym.Env, task: str) -> tuple[int, int]:
@@ -52,9 +53,7 @@ def test_a_wrong_prior_fails_in_physics_and_the_right_one_succeeds() -> None:
     assert good["execution_success"] and good["sequence_correct"], good["failure_reason"]
     assert not bad["sequence_correct"] and not bad["execution_success"]
     kind = bad["failure_reason"].split(":", 1)[0]
-    assert kind in {"goal_not_met", "grasp_failed", "not_holding", "dropped", "spilled",
-                    "ik_unreachable", "plan_failed", "collision", "timeout", "invalid_step",
-                    "unknown_action"}  # fmt: skip
+    assert kind in {*REASONS, "goal_not_met", "invalid_step", "unknown_action"}
 
 
 def test_record_video_of_a_physics_episode(tmp_path: Path) -> None:

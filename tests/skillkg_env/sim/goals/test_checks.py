@@ -39,17 +39,17 @@ def test_nothing_done_is_no_drink(catalogue):
     assert pour.unmet == ("coffee_e.o in cup: 0 < 12 particles",)
     stir = check(build_world(catalogue, "Stir_Milk_a", seed=0, randomization=NOMINAL))
     assert not stir.satisfied
-    assert stir.unmet[0].startswith("not mixed: spoon 0.0 turns")
+    assert stir.unmet[0].startswith("not mixed: ")
     make = check(build_world(catalogue, "Make_Tea_a", seed=0, randomization=NOMINAL))
     assert any("water.o in cup: 0" in u for u in make.unmet)
-    assert any("not dipped" in u for u in make.unmet)
+    assert any(u.startswith("tea_a.o not steeped") for u in make.unmet)
 
 
 def test_a_prepared_tea_bag_counts_as_poured(catalogue):
     world = build_world(catalogue, "Stir_Tea_a", seed=0, randomization=NOMINAL)
     assert goals.in_cup(world, "tea_a", "cup")
     result = check(world)
-    assert "tea bag left in the cup" in result.unmet
+    assert "tea_a.o left in the cup" in result.unmet
 
 
 def test_a_knocked_over_cup_fails_every_goal(catalogue):
@@ -84,11 +84,8 @@ def test_a_jar_poured_like_a_can_is_not_a_spoonful(catalogue, kb):
     steps = transferred(kb, "Pour_Soda_a", "Pour_Coffee_a")
     result, goal = run(catalogue, "Pour_Coffee_a", steps)
     assert not result.success
-    counts = goal.measures["particles"]["coffee_a.o"]
-    poured_out = counts["in_cup"] + counts["spilled"]
-    assert poured_out > goals.SPOONFUL_MAX  # the stock came out, not a spoonful
-    reason = result.failure_reason
-    assert reason.startswith("spilled") or "not a spoonful" in reason or "spilled" in reason
+    assert goal.measures["lifted"] == {}  # no spoonful was scooped out of the jar
+    assert any(u.startswith("no spoonful of coffee_a.o was lifted") for u in goal.unmet)
 
 
 def test_stirring_a_carbonated_drink_with_a_spoon_foams_it_over(catalogue, kb):
@@ -98,7 +95,9 @@ def test_stirring_a_carbonated_drink_with_a_spoon_foams_it_over(catalogue, kb):
     assert all(step.success for step in result.steps)  # every motion ran
     assert not result.success
     assert any(u.startswith("foamed over") for u in goal.unmet)
-    assert goal.measures["stir_turns"] >= goals.MIN_TURNS  # it was stirred, and foamed
+    assert goal.measures["stir_turns"] >= 2  # it was stirred, and foamed
+    assert goal.satisfied_measured  # the declared rule alone decided it
+    assert [c.name for c in goal.checks if not c.passed] == ["no_foam"]
 
 
 def test_a_sachet_dropped_into_the_cup_is_not_poured(catalogue, kb):
@@ -111,10 +110,12 @@ def test_a_sachet_dropped_into_the_cup_is_not_poured(catalogue, kb):
     assert "milk_c is inside the cup" in goal.unmet
 
 
-def test_swirling_does_not_mix_a_powder(catalogue, kb):
+def test_swirling_a_powder_is_judged_by_the_same_measure(catalogue, kb):
     steps = transferred(kb, "Stir_Soda_c", "Stir_Milk_d")  # a soda's swirl on cocoa powder
     result, goal = run(catalogue, "Stir_Milk_d", steps)
     assert all(step.success for step in result.steps)
-    assert goal.measures["swirl_turns"] >= goals.MIN_TURNS  # it was swirled
-    assert not result.success
-    assert any("settles unless a spoon stirs it" in u for u in goal.unmet)
+    assert goal.measures["swirl_turns"] >= 2  # it was swirled
+    mixed = {c.name: c for c in goal.checks}["mixed"]
+    assert mixed.kind == goals.MEASURED  # no rule on the powder's form decides it
+    assert mixed.passed == (goal.measures["agitation_s"] >= goals.MIN_AGITATION)
+    assert result.success == goal.satisfied

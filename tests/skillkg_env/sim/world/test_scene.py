@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from kg.makedrink.containers import DEFAULT_CONTAINERS
 from skillkg_env.sim import ObjectSpec, ParticleSpec, build_scene, make_scene
 from skillkg_env.sim.robot import model as robot
 from skillkg_env.sim.world import objects, scene, welds
@@ -47,13 +48,14 @@ def inside(model: mujoco.MjModel, data: mujoco.MjData, spec: ObjectSpec, owner: 
     """Number of ``owner``'s particles inside ``spec``'s cavity."""
     body = object_body_id(model, spec.name)
     points = data.xpos[particle_body_ids(model, owner)]
-    space = cavity(spec.kind, spec.size)
+    resolved = scene.resolve_spec(spec)
+    space = cavity(resolved.kind, resolved.size, resolved.container)
     return int(in_cavity(points, data.xpos[body], data.xmat[body], space).sum())
 
 
 def test_factories_cover_tools_and_packaging():
-    assert set(objects.FACTORIES) == set(objects.TOOLS) | set(objects.PACKAGING)
-    assert set(SIZES) == set(objects.FACTORIES)
+    assert set(objects.FACTORIES) == set(objects.TOOLS)
+    assert set(SIZES) == set(objects.TOOLS) | set(DEFAULT_CONTAINERS)
 
 
 @pytest.mark.parametrize("kind", sorted(SIZES))
