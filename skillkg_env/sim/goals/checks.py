@@ -19,10 +19,14 @@ Per task type (:func:`check_goal`; the thresholds are the module constants):
   it in the cup, and no more than :data:`OVERDOSE` spoonfuls (more came from pouring the
   stock).
 * **Stir** (measured): the drink still in the cup (``kept``: at least :data:`KEEP_FRACTION`
-  of what the cup held at the start) and ``mixed``: the content turned at least
-  :data:`MIN_MIXING` revolutions about the cup's axis, on average, since the last ingredient
-  went in (:meth:`Trace.mixing`); a bag's drink is ``steeped`` instead (its pouch under water
-  :data:`STEEP_TIME` s of full immersion) and the bag taken out (``bag_removed``).
+  of what the cup held at the start) and ``mixed``: the content was agitated (moving relative
+  to the cup faster than :data:`~skillkg_env.sim.goals.trace.AGITATED_SPEED` on average, while
+  the spoon's bowl is in it or the cup is held) at least :data:`MIN_AGITATION` s *since the
+  last ingredient went in*, water included (:attr:`Trace.agitation_s`, reset by every
+  arrival: a powder stirred dry before the water does not count). Stirring and swirling are
+  judged by the same measure, whatever the content; a bag's drink is ``steeped`` instead (its
+  pouch under water :data:`STEEP_TIME` s of full immersion, however it got there) and the bag
+  taken out (``bag_removed``).
 * **Make**: the serving as for Pour (a bag's: steeped and taken out), the water poured
   (``water_in``), mixed as for Stir.
 * Always (measured, ``tidy``): nothing held, the cup and every object standing (within
@@ -34,9 +38,21 @@ Per task type (:func:`check_goal`; the thresholds are the module constants):
   when a moving spoon touches it :data:`FOAM_TIME` s (the gas is not simulated; its input is
   the catalogue form's ``carbonated`` and the trace's ``foam_time``).
 
-How the thresholds were chosen: :data:`MIN_MIXING` and :data:`STEEP_TIME` from measurements on
-the prior templates' ground truths and on carrying, stirring and steeping motions (see
-``skillkg_env/sim/goals/README.md``), the others as the fractions a serving is judged by.
+How the thresholds were chosen (never on the test templates):
+
+* :data:`MIN_AGITATION` from the prior templates (``python -m
+  skillkg_env.sim.goals.calibrate --seeds 0,1``, :mod:`skillkg_env.sim.goals.calibrate`;
+  seeds 0 and 1, the trace's ``agitation_s``): the motions that mix gave 2.60 and 2.64 s
+  (Stir_Milk_a's stir), 2.10 and 2.44 s (Stir_Soda_c's swirl; a still liquid swirled the
+  same), 2.60 s (Make_Coffee_a) and 2.62 s (Make_Coffee_b); picking the cup up and setting it
+  down after the last ingredient gave 0.36 to 0.54 s, a powder stirred dry before the water
+  0.00 s (the water's arrival resets it). 1.5 s is 2.8 times the most that carrying gave and
+  0.7 times the least that a swirl gave. The net turn of the content about the cup's axis
+  (``rotation_rev``) does not separate them (a swirl 0.08 to 0.09 rev, carrying 0.05 to 0.10
+  rev, a stir 0.35 to 0.69 rev): it is reported as evidence only.
+* :data:`STEEP_TIME`: a bag left in the water while it is poured steeps about as long as the
+  pour holds the kettle (1.2 s); a bag that never met water gets 0 s.
+* The others are the fractions a serving is judged by.
 """
 
 from __future__ import annotations

@@ -108,7 +108,7 @@ def release_pins(model: mujoco.MjModel, data: mujoco.MjData, spoon: str) -> int:
 
 # ---------------------------------------------------------------------------- grasp limit
 PAD_COMPLIANCE = 0.001  # m, how far the rubber pads give: a face point this close touches
-PATCH_GRID = (7, 9)  # sample points across each pad face (its width, its height)
+PATCH_GRID = (22, 32)  # sample points across each pad face (its width, its height): 1 mm apart
 COMPLIANCE_STEPS = 5  # depths sampled from the pad's face to PAD_COMPLIANCE beyond it
 MIN_PATCH_AREA = 4e-5  # m^2 (40 mm^2), the least contact patch of a pad that engages a grasp
 
