@@ -56,6 +56,62 @@ def test_run_rejects_unknown_tasks_and_formats():
     assert result.exit_code == 2
 
 
+WRONG_TEA = (
+    "pick(ur5.i, tea_a.o, from material_area_1.l); pour(ur5.i, tea_a.o, into cup.o); "
+    "place(ur5.i, tea_a.o, on material_area_1.l)"
+)
+
+
+def test_run_exactly_the_given_steps():
+    result = runner.invoke(
+        sim_app, ["run", "--task", "Pour_Tea_a", "--steps", WRONG_TEA, "--format", "json"]
+    )
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output)
+    assert report["sequence"] == [s.strip() for s in WRONG_TEA.split(";")]
+    assert report["source"] == "given steps"
+    assert not report["success"]
+    assert "tea_a.o is not in the cup" in report["failure_reason"]
+    assert report["decided_by"] == ["measured"]
+    assert {c["name"]: c["kind"] for c in report["checks"]} == {
+        "served": "measured",
+        "tidy": "measured",
+    }
+
+
+def test_run_steps_from_a_file_one_a_line(tmp_path):
+    path = tmp_path / "steps.txt"
+    path.write_text("# a can's sequence on a tea bag\n" + WRONG_TEA.replace("; ", "\n") + "\n")
+    result = runner.invoke(sim_app, ["run", "--task", "Pour_Tea_a", "--steps-file", str(path)])
+    assert result.exit_code == 0, result.output
+    assert "sequence from given steps" in result.output
+    assert "served (measured) NOT met" in result.output
+    assert "decided by measured" in result.output
+
+
+def test_bad_steps_are_exit_code_2_before_anything_runs(tmp_path):
+    cases = [
+        ("pick(ur5.i, tea_a.o, from material_area_1.l", "does not parse"),
+        ("pick(ur5.i, teapot.o, from material_area_1.l)", "'teapot.o' is not an entity"),
+        ("fly(ur5.i, tea_a.o)", "unknown action 'fly'"),
+        ("pick(ur5.i, tea_a.o, onto material_area_1.l)", "not 'onto'"),
+    ]
+    for steps, message in cases:
+        result = runner.invoke(sim_app, ["run", "--task", "Pour_Tea_a", "--steps", steps])
+        assert result.exit_code == 2, (steps, result.output)
+        assert message in result.output, result.output
+        assert "Traceback" not in result.output
+    missing = runner.invoke(
+        sim_app, ["run", "--task", "Pour_Tea_a", "--steps-file", str(tmp_path / "none.txt")]
+    )
+    assert missing.exit_code == 2 and "cannot read --steps-file" in missing.output
+    both = runner.invoke(
+        sim_app,
+        ["run", "--task", "Pour_Tea_a", "--steps", WRONG_TEA, "--template", "Pour_Soda_a"],
+    )
+    assert both.exit_code == 2 and "at most one of" in both.output
+
+
 def test_demo_writes_a_video_and_its_last_frame(tmp_path):
     app = typer.Typer()
     app.command("demo")(demo_command)
