@@ -1,12 +1,13 @@
 """The ``skillkg data`` commands: fetch the published files, show counts, write a clean split.
 
 The commands are thin: the work is done by :mod:`kg.datasets`. Errors of the ``kg`` package
-are printed as one line on standard error with exit status 1.
+(and bad option values) are printed as one line on standard error with exit status 2.
 
 Example:
     $ skillkg data fetch
     $ skillkg data stats --variant split
     $ skillkg data split --seed 0 --out runs/splits/clean-seed0
+    $ skillkg data novel-catalogue --seed 0 --beverages 10 --level distractors --out x.toml
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from kg.datasets.fetch import DEFAULT_URL, fetch_skillkg
 from kg.datasets.skillkg import VARIANTS, load_skillkg
 from kg.datasets.split import make_clean_split, write_split
 from kg.errors import KGError
+from kg.makedrink.cli import command as novel_catalogue_command
 
 T = TypeVar("T")
 
@@ -41,12 +43,12 @@ DataOption = Annotated[
 
 
 def _run(action: Callable[[], T]) -> T:
-    """Run ``action``; print a ``kg`` or value error as one line and exit with status 1."""
+    """Run ``action``; print a ``kg`` or value error as one line and exit with status 2."""
     try:
         return action()
     except (KGError, ValueError, OSError) as error:
         typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(code=1) from None
+        raise typer.Exit(code=2) from None
 
 
 @data_app.command("fetch")
@@ -92,3 +94,6 @@ def split(
     counts, manifest = _run(build)
     typer.echo(" ".join(f"{name}={count}" for name, count in counts.items()))
     typer.echo(f"manifest: {manifest}")
+
+
+data_app.command("novel-catalogue")(novel_catalogue_command)

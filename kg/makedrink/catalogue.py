@@ -25,9 +25,18 @@ from kg.errors import DataFormatError, DataNotFoundError
 from kg.makedrink import dynamic, rules
 from kg.makedrink.containers import check_package, form_phase, packaging_container
 from kg.makedrink.fields import Entry, Source, check_key, entries
-from kg.makedrink.model import Beverage, Catalogue, Concept, Form, Packaging, StaticEntity
+from kg.makedrink.model import (
+    GRAPH_ATTRIBUTES,
+    Beverage,
+    Catalogue,
+    Concept,
+    Form,
+    Packaging,
+    StaticEntity,
+)
 from kg.makedrink.placeholders import fill, is_beverage_placeholder, placeholders_in
 from kg.makedrink.predicates import Literal, PredicateError, parse_literal
+from kg.makedrink.rule_checks import check_rules
 from kg.schema import RELATIONS
 
 #: Top-level sections and the suffix of the entities each defines (``None``: no entities).
@@ -66,6 +75,7 @@ _BEVERAGE_FIELDS = (
     "shape",
     "colour",
     "properties",
+    "not_in_graph",
 )
 
 
@@ -86,17 +96,45 @@ def load_catalogue(path: str | Path | None = None, check_execution: bool = True)
         The validated catalogue.
 
     Raises:
-        DataNotFoundError: If the file does not exist.
-        DataFormatError: If it is malformed (TOML syntax, a missing or mistyped field, an
+        DataNotFoundError: If the file does not exist or is a directory.
+        DataFormatError: If it is malformed (not UTF-8, TOML syntax, a missing or mistyped field, an
             unknown reference, a duplicate name, a template no rule covers, ...).
     """
     path = Path(path) if path is not None else default_path()
+    return parse_catalogue(read_text(path), path, check_execution)
+
+
+def read_text(path: Path, what: str = "make-drink catalogue", example: Path | None = None) -> str:
+    """The text of the TOML file ``path`` (a catalogue, or ``what`` else).
+
+    Args:
+        path: The file.
+        what: What it is, for messages.
+        example: The packaged file of that kind, named in messages (the catalogue's default).
+
+    Raises:
+        DataNotFoundError: If ``path`` does not exist or is a directory (the message lists
+            the directory's TOML files).
+        DataFormatError: If the file is not UTF-8 text (naming the line and byte).
+    """
+    hint = f"pass the path of a TOML file such as the packaged {example or default_path()}"
+    if path.is_dir():
+        found = sorted(p.name for p in path.glob("*.toml"))
+        inside = f" (it holds {', '.join(found)})" if found else " (it holds no .toml file)"
+        raise DataNotFoundError(f"{what} {path} is a directory, not a file{inside}; {hint}")
     if not path.is_file():
-        raise DataNotFoundError(
-            f"make-drink catalogue {path} does not exist; pass the path of a TOML file such "
-            f"as the packaged {default_path()}"
-        )
-    return parse_catalogue(path.read_text(encoding="utf-8"), path, check_execution)
+        raise DataNotFoundError(f"{what} {path} does not exist; {hint}")
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8-sig")  # a byte-order mark is tolerated
+    except UnicodeDecodeError as error:
+        line = data[: error.start].count(b"\n") + 1
+        raise DataFormatError(
+            path,
+            f"not UTF-8 text: byte 0x{data[error.start]:02x} at offset {error.start} cannot be "
+            f"decoded; save the {what} as UTF-8",
+            line=line,
+        ) from None
 
 
 def parse_catalogue(text: str, path: str | Path, check_execution: bool = True) -> Catalogue:
@@ -117,6 +155,7 @@ def parse_catalogue(text: str, path: str | Path, check_execution: bool = True) -
     context = Context(source, data)
     catalogue = Catalogue(path=source.path, **_static_layers(context), **dynamic.parse(context))
     try:
+        check_rules(catalogue)
         rules.check_catalogue(catalogue, check_execution=check_execution)
     except rules.RuleError as error:
         raise source.error(error.entry, error.message, error.field) from None
@@ -330,7 +369,15 @@ def _beverage(ctx: Context, e: Entry) -> Beverage:
         colour=e.colour("colour"),
         description=e.text("description", ""),
         properties=e.properties(),
+        not_in_graph=_not_in_graph(e),
     )
+
+
+def _not_in_graph(e: Entry) -> tuple[str, ...]:
+    values = e.choices("not_in_graph", GRAPH_ATTRIBUTES, "attribute edge", ())
+    if len(set(values)) != len(values):
+        e.fail("not_in_graph", f"list each attribute once, got {list(values)}")
+    return values
 
 
 def _initial_facts(ctx: Context) -> tuple[str, ...]:

@@ -326,6 +326,10 @@ def check_sequence(
 def check_catalogue(catalogue: Catalogue, check_execution: bool = True) -> None:
     """Check that a rule covers every template and (optionally) that every sequence works.
 
+    Args:
+        catalogue: The catalogue.
+        check_execution: Also execute every template's sequence symbolically.
+
     Raises:
         RuleError: Naming the template entry and what is wrong.
     """

@@ -16,8 +16,9 @@ from benchmarks.cli import app
 runner = CliRunner()
 
 COMMANDS = (
-    "alignment", "env-speed", "evaluator-speed", "kb-query", "link-prediction", "oracle",
-    "physics-speed", "rl", "skill-transfer",
+    "alignment", "env-speed", "evaluator-speed", "extraction", "kb-query", "link-prediction",
+    "link-prediction-budget", "oracle",
+    "physics-speed", "rl", "skill-transfer", "soak",
 )  # fmt: skip
 
 
