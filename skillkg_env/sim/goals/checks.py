@@ -50,8 +50,12 @@ How the thresholds were chosen (never on the test templates):
   0.7 times the least that a swirl gave. The net turn of the content about the cup's axis
   (``rotation_rev``) does not separate them (a swirl 0.08 to 0.09 rev, carrying 0.05 to 0.10
   rev, a stir 0.35 to 0.69 rev): it is reported as evidence only.
-* :data:`STEEP_TIME`: a bag left in the water while it is poured steeps about as long as the
-  pour holds the kettle (1.2 s); a bag that never met water gets 0 s.
+* :data:`STEEP_TIME` from the same prior templates (seeds 0 and 1, the trace's ``steep_s``):
+  Make_Tea_a's ground truth (the bag in the cup while the water is poured, then dipped) gave
+  13.6 and 14.4 s, Stir_Tea_a's (dipped) 4.9 and 4.7 s, and merely taking Stir_Tea_a's bag
+  out of the water, no stroke, 3.3 and 3.2 s; a bag that never met the water gets 0 s. 1 s is
+  under a third of the least of these, so a bag really under water passes however it got
+  there, and a dry one cannot.
 * The others are the fractions a serving is judged by.
 """
 

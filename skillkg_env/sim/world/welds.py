@@ -266,6 +266,25 @@ def normal_force(model: mujoco.MjModel, data: mujoco.MjData, contacts: np.ndarra
     return total
 
 
+def _contact_rows(
+    model: mujoco.MjModel, data: mujoco.MjData, contacts: np.ndarray
+) -> list[tuple[int, int]]:
+    """(first row, row count) in ``efc_*`` of each of ``contacts`` (contiguous rows a contact).
+
+    A contact of dimension ``dim`` has ``2 (dim - 1)`` rows with pyramidal friction cones,
+    ``dim`` with elliptic ones (1 when frictionless); an excluded one (address -1) none.
+    """
+    out = []
+    pyramidal = model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    for i in contacts:
+        address = int(data.contact.efc_address[i])
+        if address < 0:
+            continue
+        dim = int(data.contact.dim[i])
+        out.append((address, 1 if dim == 1 else (2 * (dim - 1) if pyramidal else dim)))
+    return out
+
+
 def grasp_wrench(
     model: mujoco.MjModel,
     data: mujoco.MjData,
@@ -281,18 +300,11 @@ def grasp_wrench(
     ``efc_force`` mapped to the object's free joint. Returned in the tcp frame: force (N) and
     torque about the tcp (N m).
     """
-    rows = (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == weld)
-    if contacts.size:
-        contact_rows = np.isin(
-            data.efc_type,
-            (
-                mujoco.mjtConstraint.mjCNSTR_CONTACT_PYRAMIDAL,
-                mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC,
-                mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS,
-            ),
-        ) & np.isin(data.efc_id, contacts)
-        rows |= contact_rows
-    force = np.where(rows, data.efc_force, 0.0)
+    force = np.zeros(data.nefc)
+    weld_rows = (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == weld)
+    force[weld_rows] = data.efc_force[weld_rows]
+    for row, count in _contact_rows(model, data, contacts):
+        force[row : row + count] = data.efc_force[row : row + count]
     generalised = np.zeros(model.nv)
     mujoco.mj_mulJacTVec(model, data, generalised, force)
     adr = model.jnt_dofadr[model.body_jntadr[body]]

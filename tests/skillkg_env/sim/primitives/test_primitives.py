@@ -14,9 +14,10 @@ from skillkg_env.sim.primitives.carry import pick, place_in, place_on
 from skillkg_env.sim.primitives.dispatch import run_step
 from skillkg_env.sim.primitives.mix import dip, stir, swirl
 from skillkg_env.sim.primitives.pour import pour
-from skillkg_env.sim.primitives.scoop import scoop
+from skillkg_env.sim.primitives.scoop import bowl_contents, scoop
 from skillkg_env.sim.world import NOMINAL, build_world
 from skillkg_env.sim.world.queries import inside, spilled
+from skillkg_env.sim.world.welds import pin_weld_ids
 from tests.skillkg_env.sim.helpers import warnings
 
 
@@ -71,6 +72,9 @@ def test_scoop_then_pour_the_spoon(catalogue):
         if "_pin_" in world.model.equality(w).name
     )
     assert pinned >= 1
+    pins = pin_weld_ids(world.model, "spoon")
+    engaged = np.array([b for b, w in pins.items() if world.data.eq_active[w]])
+    assert bowl_contents(world, "spoon", engaged).all()  # pinned inside the bowl, none above
     pour(robot, "spoon", "cup")
     robot.wait(0.5)
     assert goals.POUR_FRACTION * pinned <= in_cup(world, "coffee_d.o") <= goals.OVERDOSE * pinned
