@@ -42,7 +42,7 @@ def grasp_load(world: World, pads: np.ndarray, name: str, limit: GraspLimit) -> 
     """The utilisation of ``limit`` by the load on held object ``name`` now (1: at the limit)."""
     model, data = world.model, world.data
     body = world.body(name)
-    contacts = np.concatenate([pad_contacts(model, data, p, body) for p in pads])
+    contacts = pad_contacts(model, data, pads, body)
     tcp_pos, tcp_rot = world.index.tcp_pose(data)
     weld = grasp_weld_id(model, name)
     force, torque = grasp_wrench(model, data, weld, body, contacts, tcp_pos, tcp_rot)

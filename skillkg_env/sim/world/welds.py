@@ -110,6 +110,7 @@ def release_pins(model: mujoco.MjModel, data: mujoco.MjData, spoon: str) -> int:
 PAD_COMPLIANCE = 0.001  # m, how far the rubber pads give: a face point this close touches
 PATCH_GRID = (22, 32)  # sample points across each pad face (its width, its height): 1 mm apart
 COMPLIANCE_STEPS = 5  # depths sampled from the pad's face to PAD_COMPLIANCE beyond it
+EQUALITY_ROW = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)  # efc_type of an equality's rows
 MIN_PATCH_AREA = 4e-5  # m^2 (40 mm^2), the least contact patch of a pad that engages a grasp
 
 
@@ -245,11 +246,17 @@ class GraspLimit:
         return math.sqrt(sum(p * p for p in parts))
 
 
-def pad_contacts(model: mujoco.MjModel, data: mujoco.MjData, pad: int, body: int) -> np.ndarray:
-    """Indices of the contacts between pad geom ``pad`` and the object rooted at ``body``."""
+def pad_contacts(
+    model: mujoco.MjModel, data: mujoco.MjData, pad: int | np.ndarray, body: int
+) -> np.ndarray:
+    """Indices of the contacts between pad geom(s) ``pad`` and the object rooted at ``body``."""
     n = data.ncon
-    g1, g2 = data.contact.geom1[:n], data.contact.geom2[:n]
-    other = np.where(g1 == pad, g2, np.where(g2 == pad, g1, -1))
+    contact = data.contact
+    g1, g2 = contact.geom1[:n], contact.geom2[:n]
+    pads = np.atleast_1d(pad)
+    on1 = (g1[:, None] == pads).any(axis=1)
+    on2 = (g2[:, None] == pads).any(axis=1)
+    other = np.where(on1, g2, np.where(on2, g1, -1))
     valid = other >= 0
     hits = np.zeros(n, dtype=bool)
     hits[valid] = model.body_rootid[model.geom_bodyid[other[valid]]] == body
@@ -274,15 +281,12 @@ def _contact_rows(
     A contact of dimension ``dim`` has ``2 (dim - 1)`` rows with pyramidal friction cones,
     ``dim`` with elliptic ones (1 when frictionless); an excluded one (address -1) none.
     """
-    out = []
+    contact = data.contact
+    address = contact.efc_address[contacts].astype(int)
+    dim = contact.dim[contacts].astype(int)
     pyramidal = model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
-    for i in contacts:
-        address = int(data.contact.efc_address[i])
-        if address < 0:
-            continue
-        dim = int(data.contact.dim[i])
-        out.append((address, 1 if dim == 1 else (2 * (dim - 1) if pyramidal else dim)))
-    return out
+    rows = np.where(dim == 1, 1, 2 * (dim - 1) if pyramidal else dim)
+    return [(a, n) for a, n in zip(address.tolist(), rows.tolist(), strict=True) if a >= 0]
 
 
 def grasp_wrench(
@@ -301,7 +305,8 @@ def grasp_wrench(
     torque about the tcp (N m).
     """
     force = np.zeros(data.nefc)
-    weld_rows = (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == weld)
+    # the enum as an int: numpy compares an array with a pybind11 enum element by element in Python
+    weld_rows = (data.efc_type == EQUALITY_ROW) & (data.efc_id == weld)
     force[weld_rows] = data.efc_force[weld_rows]
     for row, count in _contact_rows(model, data, contacts):
         force[row : row + count] = data.efc_force[row : row + count]
@@ -311,5 +316,12 @@ def grasp_wrench(
     world_force = generalised[adr : adr + 3]
     rotation = data.xmat[body].reshape(3, 3)
     torque = rotation @ generalised[adr + 3 : adr + 6]  # about the body's origin
-    torque = torque + np.cross(data.xpos[body] - tcp_pos, world_force)
+    arm = data.xpos[body] - tcp_pos
+    torque = torque + np.array(
+        [
+            arm[1] * world_force[2] - arm[2] * world_force[1],
+            arm[2] * world_force[0] - arm[0] * world_force[2],
+            arm[0] * world_force[1] - arm[1] * world_force[0],
+        ]
+    )
     return tcp_rot.T @ world_force, tcp_rot.T @ torque
