@@ -126,34 +126,44 @@ def index_split(name: str, train: pd.DataFrame, valid: pd.DataFrame, test: pd.Da
 
 
 def load_split(
-    split: str, data: Path | None = None, make_drink: bool = False, seed: int = 0
+    split: str,
+    data: Path | None = None,
+    make_drink: bool = False,
+    seed: int = 0,
+    catalogue: Path | None = None,
 ) -> IdSplit:
-    """Load ``paper``, ``clean`` or a split-layout ``PATH`` (or the make-drink KB) as ids."""
+    """Load ``paper``, ``clean`` or a split-layout ``PATH`` (or the make-drink KB) as ids.
+
+    ``catalogue``: the make-drink catalogue of the make-drink split (default: packaged).
+    """
     if make_drink:
-        return index_split("make-drink", *make_drink_frames(seed))
+        return index_split("make-drink", *make_drink_frames(seed, catalogue))
     from kg.datasets import load_named_split
 
     frames = load_named_split(split, data)
     return index_split(split, frames.train, frames.valid, frames.test)
 
 
-def make_drink_frames(seed: int = 0) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
-    """A leakage-free split of the make-drink knowledge base's triples."""
+def make_drink_frames(
+    seed: int = 0, catalogue: Path | None = None
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """A leakage-free split of the make-drink knowledge base's triples (of ``catalogue``)."""
     import pandas as pd
 
     from kg.datasets import SkillKGData, make_clean_split
-    from kg.makedrink import build_make_drink_kb, default_path
+    from kg.makedrink import build_make_drink_kb, default_path, load_catalogue
     from kg.store.export import triples_frame
 
-    kb = build_make_drink_kb()
+    kb = build_make_drink_kb(load_catalogue(catalogue))
     frame = triples_frame(kb)
     names = tuple(e.name for e in kb.entities())
     relations = tuple(sorted(set(frame["relation"].astype(str))))
     frame = frame.assign(
         relation=pd.Categorical(frame["relation"].astype(str), categories=relations)
     )
-    data = SkillKGData(layout="meta", path=default_path(), entities=names, relations=relations,
-                       descriptions={}, triples={"all": frame}, notes=())  # fmt: skip
+    data = SkillKGData(layout="meta", path=catalogue or default_path(), entities=names,
+                       relations=relations, descriptions={}, triples={"all": frame},
+                       notes=())  # fmt: skip
     split = make_clean_split(data, seed=seed)
     return split.train, split.valid, split.test
 
@@ -276,12 +286,14 @@ def run_benchmark(
     progress: Callable[[str], None] = print,
     workers: int = 1,
     epochs: int | None = None,
+    catalogue: Path | None = None,
 ) -> dict[str, object]:
     """Run every agent over ``seeds`` seeds and return the report.
 
     With ``workers > 1`` the (agent, seed) runs go to that many processes (give one worker per
     core); the figures are the same as with one. ``epochs`` overrides every agent's epoch
-    budget (the report then says so).
+    budget (the report then says so). ``catalogue``: the make-drink catalogue of the
+    make-drink split (the report names it, path and SHA-256).
     """
     from agents.kge.configs import SELECTION
     from benchmarks.common.machine import machine_info
@@ -291,7 +303,7 @@ def run_benchmark(
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     configs = {agent: agent_config(agent, epochs) for agent in agents}
-    ids = load_split(split, data, make_drink)
+    ids = load_split(split, data, make_drink, catalogue=catalogue)
     report: dict[str, object] = {
         "benchmark": "link_prediction",
         "split": ids.name,
@@ -309,6 +321,10 @@ def run_benchmark(
         "machine": machine_info(),
         "agents": {},
     }
+    if make_drink:
+        from benchmarks.common.catalogue import describe
+
+        report["catalogue"] = describe(catalogue)
     jobs = [(agent, seed) for agent in agents for seed in range(seeds)]
     if workers > 1:
         from concurrent.futures import ProcessPoolExecutor
@@ -357,14 +373,25 @@ def command(
         Path | None,
         typer.Option(help="JSON report (.md, .png beside); default: a new run under runs/."),
     ] = None,
+    catalogue: Annotated[
+        Path | None,
+        typer.Option(
+            "--catalogue",
+            help="A make-drink catalogue TOML for the make-drink split (implies --make-drink).",
+        ),
+    ] = None,
 ) -> None:
     """Train each agent per seed, select on valid MRR, report filtered test metrics."""
+    from benchmarks.common.catalogue import load_or_exit
     from benchmarks.common.cli import names, run_or_exit
     from benchmarks.common.runs import default_out
 
     chosen = names(agents, "--agents", AGENTS, "agent")
+    if catalogue is not None:
+        load_or_exit(catalogue)  # the loader's error, exit code 2, before any training
+        make_drink = True
     report = run_or_exit(run_benchmark, split, chosen, seeds, data, make_drink, typer.echo,
-                         workers, epochs)  # fmt: skip
+                         workers, epochs, catalogue)  # fmt: skip
     typer.echo(markdown_table(report))
     for path in write_report(report, default_out(out, "link-prediction", "link_prediction.json")):
         typer.echo(f"wrote {path}")

@@ -20,7 +20,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -28,11 +28,15 @@ from rich.table import Table
 from tqdm import tqdm
 
 from benchmarks.common.backends import open_backend
+from benchmarks.common.catalogue import CatalogueOption, load_or_exit
 from benchmarks.common.cli import fail, names, started_backend
 from benchmarks.common.machine import machine_info
 from benchmarks.common.report import write_json
 from benchmarks.common.runs import is_reference, new_run_dir, reference_results
 from benchmarks.leaderboard.stages import STAGES, Options, StageResult, stage_skill_transfer
+
+if TYPE_CHECKING:
+    from kg.makedrink import Catalogue
 
 
 def run_leaderboard(options: Options, console: Console | None = None) -> list[StageResult]:
@@ -107,6 +111,30 @@ def run_leaderboard(options: Options, console: Console | None = None) -> list[St
     console.print(summary_table(results))
     console.print(f"wrote {options.out / 'LEADERBOARD.md'} and {options.out / 'leaderboard.json'}")
     return results
+
+
+def check_rl_priors(catalogue: Catalogue, stages: tuple[str, ...]) -> None:
+    """Refuse a catalogue whose priors differ from the packaged ones when the RL stage runs.
+
+    The RL stage trains on the packaged priors and the skill-transfer stage evaluates its
+    models on the catalogue's tests: an action is an index into the priors, so they must agree.
+
+    Raises:
+        typer.BadParameter: Naming the difference and the fix (leave the RL stage out).
+    """
+    if stages and "rl" not in stages:
+        return
+    from kg.makedrink import load_catalogue
+
+    ours = [t.key for t in catalogue.priors()]
+    packaged = [t.key for t in load_catalogue().priors()]
+    if ours != packaged:
+        raise typer.BadParameter(
+            f"the RL stage trains on the packaged priors ({', '.join(packaged)}) but "
+            f"{catalogue.path} has {', '.join(ours)}; leave it out with --stages (every stage "
+            "but rl)",
+            param_hint="--catalogue",
+        )
 
 
 def render_markdown(results: list[StageResult], options: Options, wall: float) -> str:
@@ -230,6 +258,7 @@ def leaderboard_command(
             help="Train the RL baselines while the other agents' physics episodes run.",
         ),
     ] = True,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Run the leaderboard on the embedded knowledge base; write LEADERBOARD.md and the rest.
 
@@ -237,6 +266,14 @@ def leaderboard_command(
     """
     chosen = tuple(names(stages, "--stages", STAGES, "stage")) if stages is not None else ()
     resolve_out(out, update_results, quick, chosen, create=False)  # refuse before starting
+    if catalogue is not None:
+        if update_results:
+            raise typer.BadParameter(
+                "the committed reference results are of the packaged catalogue; drop "
+                "--update-results to write a run directory under runs/",
+                param_hint="--catalogue",
+            )
+        check_rl_priors(load_or_exit(catalogue), chosen)
     with started_backend(backend, workers, address) as runner:  # before anything is written
         target = resolve_out(out, update_results, quick, chosen)
         options = Options(
@@ -250,6 +287,7 @@ def leaderboard_command(
             address=address,
             runner=runner,
             overlap=overlap,
+            catalogue=catalogue,
         )
         results = run_leaderboard(options)
     problems = [problem for result in results for problem in result.problems]

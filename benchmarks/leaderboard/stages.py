@@ -74,6 +74,11 @@ class Options:
             :func:`~benchmarks.leaderboard.board.run_leaderboard` starts one when ``None``.
         overlap: Train the RL baselines while the skill-transfer episodes of the other agents
             run (``False``: one stage after the other, the old order).
+        catalogue: The make-drink catalogue file of the make-drink, link-prediction
+            (make-drink split) and skill-transfer stages and of the submissions' validation
+            (``None``: the packaged one). The RL stage trains on the packaged priors (the
+            leaderboard refuses a catalogue whose priors differ when it runs), the speed
+            stages time the packaged knowledge.
     """
 
     out: Path
@@ -87,21 +92,40 @@ class Options:
     address: str | None = None
     runner: Backend | None = None
     overlap: bool = True
+    catalogue: Path | None = None
 
 
 #: Test templates of the quick run's physics stage: one per task type.
 QUICK_TASKS = ("Pour_Tea_e", "Stir_Milk_d", "Make_Tea_c")
 
 
+def quick_tasks(catalogue: Path | None) -> tuple[str, ...]:
+    """The quick run's test templates: :data:`QUICK_TASKS`, or a catalogue's first per type."""
+    if catalogue is None:
+        return QUICK_TASKS
+    from kg.makedrink import load_catalogue
+
+    first: dict[str, str] = {}
+    for test in load_catalogue(catalogue).tests():
+        first.setdefault(test.task_type, test.key)
+    return tuple(first.values())
+
+
 def stage_make_drink(options: Options) -> StageResult:
     """Statistics and catalogue report of our make-drink knowledge."""
+    from benchmarks.common.catalogue import describe
     from benchmarks.leaderboard.sections import make_drink_report
     from kg.makedrink import load_catalogue, oracle_bound
     from kg.summary import make_drink_summary
 
-    summary = make_drink_summary(None)
-    catalogue = load_catalogue(None)
-    markdown = make_drink_report(catalogue, oracle_bound(catalogue))
+    summary = make_drink_summary(options.catalogue)
+    catalogue = load_catalogue(options.catalogue)
+    named = describe(options.catalogue)
+    markdown = (
+        make_drink_report(catalogue, oracle_bound(catalogue))
+        + f"\nCatalogue: `{named['path']}` (SHA-256 `{named['sha256']}`).\n"
+    )
+    summary = {**summary, "catalogue": named}
     line = (
         f"{summary['beverages']} beverages, {summary['templates']} templates "
         f"({summary['priors']} priors / {summary['tests']} tests), oracle "
@@ -203,8 +227,9 @@ def stage_link_prediction(options: Options) -> StageResult:
                                      "problems": [], "notes": []}  # fmt: skip
     for split, make_drink in splits:
         report = lp.run_benchmark(
-            split, agents, seeds, options.data, make_drink, _quiet, options.workers
-        )
+            split, agents, seeds, options.data, make_drink, _quiet, options.workers,
+            catalogue=options.catalogue if make_drink else None,
+        )  # fmt: skip
         lp.write_report(report, options.out / "link_prediction" / f"{split}.json")
         for key, value in _write_submissions(report, options).items():
             validation[key] += value  # type: ignore[operator]
@@ -265,9 +290,10 @@ def stage_skill_transfer(
         seeds=1 if options.quick else 3,
         trials=1 if options.quick else 5,
         workers=options.workers,
-        tasks=QUICK_TASKS if options.quick else None,
+        tasks=quick_tasks(options.catalogue) if options.quick else None,
         out_dir=options.out / "skill_transfer",
         rl_models=dict(options.rl_models),
+        catalogue=None if options.catalogue is None else str(options.catalogue),
     )
     report = run_physics(config, progress=_quiet, backend=options.runner, train_rl=train_rl)
     write_report(report, options.out / "skill_transfer" / "physics.json")
@@ -287,6 +313,7 @@ def stage_skill_transfer(
         for name, e in report["agents"].items()
     }
     data["timing"] = report["timing"]
+    data["catalogue"] = report["catalogue"]
     result = StageResult("skill transfer (physics)", "done", line, markdown, data)
     return _validated(result, validation)
 
@@ -304,7 +331,8 @@ def _write_submissions(report: dict, options: Options) -> dict[str, object]:
     problems: list[str] = []
     notes: list[str] = []
     paths = export(report, options.out / "submissions", command="skillkg leaderboard")
-    jobs = [(_content(path), options.resimulate) for path in paths]
+    catalogue = options.catalogue
+    jobs = [(_content(path), options.resimulate, catalogue) for path in paths]
     # each file's validation (its re-simulated episodes) is one task on the run's backend
     verdicts = options.runner.map(_check, jobs) if options.runner else list(map(_check, jobs))
     for path, verdict in zip(paths, verdicts, strict=True):
@@ -324,14 +352,17 @@ def _content(path: Path) -> dict | Path:
         return path  # check_file reports why
 
 
-def _check(job: tuple[dict | Path, int]) -> Verdict:
-    """Validate one written submission in whatever process runs it (the validation task)."""
+def _check(job: tuple[dict | Path, int, Path | None]) -> Verdict:
+    """Validate one written submission in whatever process runs it (the validation task).
+
+    ``job``: the submission (or its path), the episodes to simulate again, the catalogue.
+    """
     from benchmarks.submission.validate import check_file, check_submission
 
-    what, resimulate = job
+    what, resimulate, catalogue = job
     if isinstance(what, Path):
-        return check_file(what, resimulate=resimulate)
-    return check_submission(what, resimulate=resimulate)
+        return check_file(what, resimulate=resimulate, catalogue=catalogue)
+    return check_submission(what, resimulate=resimulate, catalogue=catalogue)
 
 
 def _validated(result: StageResult, validation: dict[str, object]) -> StageResult:

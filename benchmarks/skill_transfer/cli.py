@@ -12,6 +12,7 @@ from typing import Annotated
 
 import typer
 
+from benchmarks.common.catalogue import CatalogueOption, load_or_exit
 from benchmarks.common.cli import check_backend_option, names, publish, run_or_exit, started_backend
 from benchmarks.common.runs import default_out
 
@@ -81,6 +82,7 @@ def command(
             "directory under runs/."
         ),
     ] = None,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Choose a prior for every make-drink test template; judge the sequence (and execute it)."""
     if execution not in EXECUTIONS:
@@ -96,8 +98,11 @@ def command(
     check_agents(chosen, physics)
     if tasks is not None and not physics:
         raise typer.BadParameter("only with --execution physics", param_hint="--tasks")
+    loaded = load_or_exit(catalogue)  # before any agent is fitted or any file written
     if physics:
-        _physics(chosen, seeds, trials, workers, tasks, rl_timesteps, out, backend, address)
+        _physics(
+            chosen, seeds, trials, workers, tasks, rl_timesteps, out, backend, address, catalogue
+        )
         return
     from agents.registry import make_agent
     from benchmarks.skill_transfer.symbolic import markdown_table, run_symbolic
@@ -107,6 +112,7 @@ def command(
         lambda name, seed: make_agent(name, seed=seed),
         chosen,
         seeds,
+        catalogue=loaded,
         progress=typer.echo,
     )
     publish(report, default_out(out, "skill-transfer", "symbolic.json"), markdown_table(report))
@@ -122,6 +128,7 @@ def _physics(
     out: Path | None,
     backend: str,
     address: str | None,
+    catalogue: Path | None,
 ) -> None:
     from benchmarks.skill_transfer.physics import PhysicsConfig, run_physics
     from benchmarks.skill_transfer.report import markdown_table, write_report
@@ -137,6 +144,7 @@ def _physics(
             tasks=test_tasks,
             rl_timesteps=rl_timesteps,
             out_dir=out.parent / "rl",
+            catalogue=None if catalogue is None else str(catalogue),
         )
         report = run_or_exit(run_physics, config, progress=typer.echo, backend=runner)
     typer.echo(markdown_table(report))

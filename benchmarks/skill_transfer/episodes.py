@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -23,21 +24,27 @@ from benchmarks.common.backends import Backend, Batch
 ENV_ID = "SkillKG/AllTasks-v0"
 
 Job = tuple[str, str, int, int]  # (kind "env" | "script", task, action, reset/trial seed)
-_ENV: gym.Env | None = None
+#: This process's physics environment per catalogue file (``None``: the packaged one).
+_ENVS: dict[str | None, gym.Env] = {}
 
 
-def _worker_env() -> gym.Env:
-    global _ENV
-    if _ENV is None:
-        _ENV = gym.make(ENV_ID, split="test", execution="physics")
-    return _ENV
+def _worker_env(catalogue: str | None = None) -> gym.Env:
+    if catalogue not in _ENVS:
+        kwargs = {} if catalogue is None else {"catalogue": catalogue}
+        _ENVS[catalogue] = gym.make(ENV_ID, split="test", execution="physics", **kwargs)
+    return _ENVS[catalogue]
 
 
-def run_job(job: Job) -> dict[str, Any]:
-    """Play one physics episode (``"env"``) or one scripted ground truth (``"script"``)."""
+def run_job(job: Job, catalogue: str | None = None) -> dict[str, Any]:
+    """Play one physics episode (``"env"``) or one scripted ground truth (``"script"``).
+
+    Args:
+        job: ``(kind, task, action, seed)``.
+        catalogue: The make-drink catalogue file of the environment (``None``: packaged).
+    """
     kind, task, action, seed = job
     begin = time.perf_counter()
-    env = _worker_env()
+    env = _worker_env(catalogue)
     if kind == "script":
         from kg.makedrink import ground_truth
 
@@ -62,8 +69,9 @@ def run_job(job: Job) -> dict[str, Any]:
 class EpisodeQueue:
     """The distinct jobs started on a backend so far; each job is started once."""
 
-    def __init__(self, backend: Backend) -> None:
+    def __init__(self, backend: Backend, catalogue: str | None = None) -> None:
         self.backend = backend
+        self.catalogue = catalogue
         self.jobs: list[Job] = []
         self._batches: list[tuple[list[Job], Batch]] = []
 
@@ -73,7 +81,8 @@ class EpisodeQueue:
         jobs |= {("script", task, -1, seed) for task, seed in scripts}
         new = sorted(jobs - set(self.jobs))
         self.jobs += new
-        self._batches.append((new, self.backend.submit(run_job, new)))
+        play = run_job if self.catalogue is None else partial(run_job, catalogue=self.catalogue)
+        self._batches.append((new, self.backend.submit(play, new)))
         return len(new)
 
     def results(self) -> dict[Job, dict[str, Any]]:

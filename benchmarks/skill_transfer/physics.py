@@ -70,6 +70,8 @@ class PhysicsConfig:
         out_dir: Where RL models and curves are saved (default: a temporary directory).
         rl_models: Already trained RL models, ``{"ppo:0": path}`` (agent name and seed), loaded
             instead of training (the leaderboard passes its RL stage's models).
+        catalogue: The make-drink catalogue file (``None``: the packaged one): its knowledge
+            base, test templates and worlds; the RL agents train on its priors.
     """
 
     agents: tuple[str, ...]
@@ -81,6 +83,11 @@ class PhysicsConfig:
     rl_timesteps: int = 3072
     out_dir: Path | None = None
     rl_models: dict[str, str] | None = None
+    catalogue: str | None = None
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """The catalogue keyword of ``gym.make`` (none for the packaged catalogue)."""
+        return {} if self.catalogue is None else {"catalogue": self.catalogue}
 
 
 def trial_seed(base: int, task_index: int, trial: int) -> int:
@@ -123,7 +130,8 @@ def _rl_chooser(name: str, seed: int, config: PhysicsConfig) -> Callable[[Any, s
         return lambda obs, task: int(model.predict(obs, deterministic=True)[0])
     extractor = ExtractorConfig(kind="gnn")
     out = config.out_dir or Path(tempfile.mkdtemp(prefix="skillkg-rl-"))
-    env_fn = lambda: gym.make(ENV_ID, split="train", execution="symbolic")  # noqa: E731
+    kwargs = config.env_kwargs()
+    env_fn = lambda: gym.make(ENV_ID, split="train", execution="symbolic", **kwargs)  # noqa: E731
     if name == "ppo":
         algo = PPOConfig(total_timesteps=config.rl_timesteps, extractor=extractor)
         result = train_ppo(env_fn, algo, seed, out / "runs")
@@ -172,7 +180,7 @@ def choose_all(
         oracle: Also the oracle's choices.
     """
     check_config(config)
-    env = gym.make(ENV_ID, split="test", execution="symbolic")
+    env = gym.make(ENV_ID, split="test", execution="symbolic", **config.env_kwargs())
     tasks = list(config.tasks or env.unwrapped.task_names)
     unknown = sorted(set(tasks) - set(env.unwrapped.task_names))
     if unknown:
@@ -272,18 +280,19 @@ def run_physics(
     if backend is None:
         with open_backend("pool", config.workers) as pool:
             return run_physics(config, progress, pool, train_rl)
+    from benchmarks.common.catalogue import describe
     from benchmarks.common.machine import machine_info
     from kg.makedrink import load_catalogue
 
     begin = time.perf_counter()
     check_config(config)
-    catalogue = load_catalogue()
+    catalogue = load_catalogue(config.catalogue)
     later = [a for a in config.agents if a in RL_AGENTS] if train_rl is not None else []
     first = [a for a in config.agents if a not in later]
     choices = choose_all(config, progress, first)
     chosen_at = time.perf_counter()
     scripts = sorted({(c["template"], c["reset_seed"]) for c in choices})
-    queue = EpisodeQueue(backend)
+    queue = EpisodeQueue(backend, config.catalogue)
     queue.add(choices, scripts)
     if train_rl is not None:  # while the episodes started so far run
         progress(f"[skill transfer] {len(queue.jobs)} episodes started; training {later}")
@@ -312,6 +321,7 @@ def run_physics(
         "benchmark": "skill_transfer",
         "execution": "physics",
         "env_id": ENV_ID,
+        "catalogue": describe(config.catalogue),
         "machine": machine_info(),
         "seeds": config.seeds,
         "trials": config.trials,

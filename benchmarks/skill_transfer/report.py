@@ -14,6 +14,14 @@ def _pct(entry: dict[str, Any]) -> str:
     return f"{100 * entry['mean']:.2f} ± {100 * entry['std']:.2f}"
 
 
+def _catalogue_line(report: dict[str, Any]) -> list[str]:
+    """The catalogue the run used (path and SHA-256), and a blank line; none if unrecorded."""
+    catalogue = report.get("catalogue")
+    if not catalogue:
+        return []
+    return [f"Catalogue: `{catalogue['path']}` (SHA-256 `{catalogue['sha256']}`).", ""]
+
+
 def markdown_table(report: dict[str, Any]) -> str:
     """Per agent: sequence / execution accuracy beside the paper's Table 3, then the bounds."""
     lines = [
@@ -21,6 +29,7 @@ def markdown_table(report: dict[str, Any]) -> str:
         f"{report['trials']} physics trial(s) each, {report['seeds']} seed(s) "
         f"(`{report['env_id']}`, mean ± std over seeds, percent).",
         "",
+        *_catalogue_line(report),
         "| agent | sequence acc. | execution acc. | paper sequence | paper execution "
         "| failure reasons |",
         "|---|---:|---:|---:|---:|---|",

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from agents.choice_selection import METHOD as CHOICE_WEIGHTS_METHOD
+from benchmarks.common.catalogue import describe
 from kg.makedrink import Catalogue, build_make_drink_kb, ground_truth, load_catalogue, oracle_bound
 from kg.store import KnowledgeBase
 from kg.transfer import sequence_matches, transfer
@@ -73,6 +74,7 @@ def run_symbolic(
     report: dict[str, object] = {
         "benchmark": "skill_transfer",
         "execution": "none",
+        "catalogue": describe(catalogue.path),
         "priors": priors,
         "tests": [t.key for t in tests],
         "oracle_sequence_accuracy": oracle.bound,
@@ -124,7 +126,11 @@ def summarise(choices: Sequence[Choice], seeds: int) -> dict[str, object]:
 
 def markdown_table(report: dict[str, object]) -> str:
     """Sequence accuracy per agent beside the paper's Table 3."""
+    catalogue = report.get("catalogue") or {}
     lines = [
+        f"Catalogue: `{catalogue.get('path', 'packaged')}` (SHA-256 "
+        f"`{catalogue.get('sha256', '?')}`).",
+        "",
         "Skill transfer on the make-drink test templates, action sequences only "
         f"(oracle bound {100 * float(report['oracle_sequence_accuracy']):.2f}%, choosing by "
         f"category {100 * float(report['category_baseline_accuracy']):.2f}%).",
