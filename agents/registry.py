@@ -7,7 +7,7 @@ project plugs into the benchmarks without being registered: the class must subcl
 
 Example:
     >>> sorted(AGENTS)[:3]
-    ['distmult', 'line-bfs', 'pattern']
+    ['distmult', 'handling', 'line-bfs']
     >>> make_agent("transe").name
     'transe'
     >>> make_agent("agents.pattern:PatternMatchingAgent").name
@@ -23,6 +23,7 @@ from functools import partial
 
 from agents.base import Agent
 from agents.embedding import EmbeddingAgent
+from agents.handling import HandlingAgent
 from agents.pattern import PatternMatchingAgent
 
 __all__ = ["AGENTS", "load_agent_class", "make_agent"]
@@ -34,6 +35,7 @@ AGENTS: dict[str, Callable[..., Agent]] = {
     "distmult": partial(EmbeddingAgent, "distmult"),
     "line-bfs": partial(EmbeddingAgent, "line-bfs"),
     "rgcn": partial(EmbeddingAgent, "rgcn"),
+    "handling": HandlingAgent,
 }
 
 #: Methods an external agent class must provide when it does not subclass :class:`Agent`.
