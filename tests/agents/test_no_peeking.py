@@ -29,13 +29,13 @@ FORBIDDEN = {
 }  # fmt: skip
 
 
-class Peeked(AssertionError):
+class PeekedError(AssertionError):
     """An agent reached what only the benchmark's judge may read."""
 
 
 def _poison(name: str):
     def poisoned(*args: object, **kwargs: object) -> None:
-        raise Peeked(f"an agent called {name}: agents read the knowledge base only")
+        raise PeekedError(f"an agent called {name}: agents read the knowledge base only")
 
     return poisoned
 
@@ -72,9 +72,9 @@ def knowledge() -> list[tuple[object, list[str], list[str]]]:
 
 
 def test_the_poison_works(poisoned: None) -> None:
-    with pytest.raises(Peeked):
+    with pytest.raises(PeekedError):
         kg.makedrink.load_catalogue()
-    with pytest.raises(Peeked):
+    with pytest.raises(PeekedError):
         kg.makedrink.rules.ground_truth(None, "Pour_Tea_e")
 
 
