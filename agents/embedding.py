@@ -25,6 +25,28 @@ The weights are not tuned on any test task: unless they are given to the constru
 templates (:mod:`agents.choice_selection`) and keeps the table in
 :attr:`EmbeddingAgent.choice_selection`. Given weights are used as they are (no selection).
 
+**LINE-BFS against the paper (section 5), checked for issue 12.** Faithful: contexts are
+breadth-first neighbourhoods (:func:`kg.embedding.line_bfs.bfs_contexts`), trained with LINE's
+objective (eqs. 2-5, ``lambda_i = d_i``, ``p_hat = w_ij / d_i``) under negative sampling (eq. 6,
+``K = 5`` negatives from the ``degree^0.75`` distribution); the LINE vectors are TransE's
+initial entity values and TransE is then trained with cross-entropy (section 5.2, eq. 8).
+Departures, each deliberate:
+
+* the BFS runs over the undirected graph (the paper speaks of directed edges and out-degree
+  ``d_i``): make-drink's tasks are mostly tails of few edges, so directed contexts leave them
+  nearly empty; hop-2 contexts are weighted ``d_i P^h[i, j] / h`` (the paper gives no hop
+  weight) and depth is 2;
+* first- and second-order proximities are both trained, each half L2-normalised and
+  concatenated (LINE's own convention; the paper does not say which order); Adam instead of
+  LINE's SGD with linear decay, and groups of ``share`` pairs share their negative draws;
+* the pretraining budget (250,000 edge samples) and TransE's epoch budget are selected on
+  validation MRR (:data:`agents.kge.configs.SELECTION`);
+* the template is chosen by the relation-aware distance above on unit-length vectors, not
+  by the plain Euclidean distance (eq. 7) between the two task nodes' own embeddings: a test
+  task node has two edges, so its own vector is barely trained. ``EmbeddingAgent("line-bfs",
+  node_weight=1, type_weight=0, object_weight=0)`` is the paper's rule (Euclidean distance on
+  unit vectors orders priors as cosine does).
+
 Early stopping uses a held-out slice of the knowledge base's triples
 (:func:`agents.kge.split_validation`; they are not trained on) and the filtered validation
 MRR of the project's one evaluator (:class:`kg.evaluation.ranking.RankingEvaluator`), the
