@@ -32,10 +32,9 @@ objective (eqs. 2-5, ``lambda_i = d_i``, ``p_hat = w_ij / d_i``) under negative 
 initial entity values and TransE is then trained with cross-entropy (section 5.2, eq. 8).
 Departures, each deliberate:
 
-* the BFS runs over the undirected graph (the paper speaks of directed edges and out-degree
-  ``d_i``): make-drink's tasks are mostly tails of few edges, so directed contexts leave them
-  nearly empty; hop-2 contexts are weighted ``d_i P^h[i, j] / h`` (the paper gives no hop
-  weight) and depth is 2;
+* the BFS follows edges both ways by default (the paper speaks of directed edges and
+  out-degree ``d_i``; ``LineBFSConfig(directed=True)`` gives that reading); contexts reach 2
+  hops, hop ``h`` weighted ``d_i P^h[i, j] / h`` (the paper gives neither depth nor hop weight);
 * first- and second-order proximities are both trained, each half L2-normalised and
   concatenated (LINE's own convention; the paper does not say which order); Adam instead of
   LINE's SGD with linear decay, and groups of ``share`` pairs share their negative draws;
