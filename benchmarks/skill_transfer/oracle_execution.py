@@ -18,12 +18,14 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
 from benchmarks.common.backends import Backend, open_backend
+from benchmarks.common.catalogue import CatalogueOption, load_or_exit
 from benchmarks.common.cli import names, publish, run_or_exit, started_backend
 from benchmarks.common.runs import default_out
 
@@ -36,27 +38,27 @@ def _reason_kind(reason: str | None) -> str | None:
     return None if reason is None else reason.split(":", 1)[0]
 
 
-_EXECUTOR: dict[str, Any] = {}
+#: This process's (catalogue, physics executor) per catalogue file (``None``: packaged).
+_EXECUTOR: dict[str | None, tuple[Any, Any]] = {}
 
 
-def _executor() -> tuple[Any, Any]:
+def _executor(path: str | None = None) -> tuple[Any, Any]:
     """This process's catalogue and physics executor (built once, reused by every episode)."""
-    if not _EXECUTOR:
+    if path not in _EXECUTOR:
         from kg.makedrink import load_catalogue
         from skillkg_env.execution import ExecutorContext
         from skillkg_env.sim.executor import PhysicsExecutor
 
-        catalogue = load_catalogue()
-        _EXECUTOR.update(
-            catalogue=catalogue, executor=PhysicsExecutor(ExecutorContext(catalogue, None))
-        )
-    return _EXECUTOR["catalogue"], _EXECUTOR["executor"]
+        catalogue = load_catalogue(path)
+        _EXECUTOR[path] = (catalogue, PhysicsExecutor(ExecutorContext(catalogue, None)))
+    return _EXECUTOR[path]
 
 
-def run_episode(episode: tuple[str, int]) -> dict[str, object]:
+def run_episode(episode: tuple[str, int], catalogue: str | None = None) -> dict[str, object]:
     """Execute one template's ground truth with one trial seed (the episode runner).
 
-    The same function runs in this process, in the pool's processes and as a Ray task.
+    The same function runs in this process, in the pool's processes and as a Ray task;
+    ``catalogue`` is the make-drink catalogue file (``None``: the packaged one).
 
     Returns:
         The row: outcome, failed step, simulated time, the RRT plans this episode needed,
@@ -65,10 +67,10 @@ def run_episode(episode: tuple[str, int]) -> dict[str, object]:
     from kg.makedrink import ground_truth
 
     template, seed = episode
-    catalogue, executor = _executor()
-    steps = ground_truth(catalogue, template)
+    loaded, executor = _executor(catalogue)
+    steps = ground_truth(loaded, template)
     cpu, plans = time.process_time(), executor.random_plans
-    result = executor.execute(catalogue.template(template).name, steps, seed=seed)
+    result = executor.execute(loaded.template(template).name, steps, seed=seed)
     return {
         "template": template,
         "seed": seed,
@@ -83,15 +85,17 @@ def run_episode(episode: tuple[str, int]) -> dict[str, object]:
     }
 
 
-def resolve_templates(templates: Sequence[str] | None) -> list[str]:
-    """``templates``, or every template of the catalogue.
+def resolve_templates(
+    templates: Sequence[str] | None, catalogue_path: str | None = None
+) -> list[str]:
+    """``templates``, or every template of the catalogue (``catalogue_path``: packaged if None).
 
     Raises:
         ValueError: Naming the unknown templates and the known ones.
     """
     from kg.makedrink import load_catalogue
 
-    catalogue = load_catalogue()
+    catalogue = load_catalogue(catalogue_path)
     names = list(templates) if templates else list(catalogue.templates)
     unknown = [name for name in names if name not in catalogue.templates]
     if unknown:
@@ -108,26 +112,30 @@ def run_benchmark(
     templates: Sequence[str] | None = None,
     workers: int = 1,
     backend: Backend | None = None,
+    catalogue_path: str | None = None,
 ) -> dict[str, object]:
     """Execute every template's ground truth over ``trials`` seeds; aggregate the outcomes.
 
     Each (template, seed) is one episode of :func:`run_episode` on ``backend`` (default: a
     process pool of ``workers``); the rows come back in (template, seed) order whatever ran
     them, and everything that depends on the run (machine, backend, wall and CPU times) is in
-    :data:`RUN_KEYS`.
+    :data:`RUN_KEYS`. ``catalogue_path``: the make-drink catalogue (default: the packaged one;
+    the report names it, path and SHA-256).
     """
+    from benchmarks.common.catalogue import describe
     from benchmarks.common.machine import machine_info
     from kg.makedrink import load_catalogue
 
-    catalogue = load_catalogue()
-    names = resolve_templates(templates)
+    catalogue = load_catalogue(catalogue_path)
+    names = resolve_templates(templates, catalogue_path)
     if backend is None:
         with open_backend("pool", workers) as pool:
-            return run_benchmark(trials, seed, names, workers, pool)
+            return run_benchmark(trials, seed, names, workers, pool, catalogue_path)
     seeds = list(range(seed, seed + trials))
     begin = time.perf_counter()
     episodes = [(name, s) for name in names for s in seeds]
-    rows = backend.map(run_episode, episodes, "oracle episodes")
+    play = run_episode if catalogue_path is None else partial(run_episode, catalogue=catalogue_path)
+    rows = backend.map(play, episodes, "oracle episodes")
     wall = time.perf_counter() - begin
     times = [(r.pop("wall_time_s"), r.pop("cpu_time_s")) for r in rows]
     per_template = {}
@@ -148,6 +156,7 @@ def run_benchmark(
     overall = sum(bool(r["success"]) for r in rows) / len(rows)
     return {
         "benchmark": "oracle_execution",
+        "catalogue": describe(catalogue_path),
         "machine": machine_info(),
         "trials": trials,
         "seeds": seeds,
@@ -228,12 +237,15 @@ def command(
         Path | None,
         typer.Option(help="JSON report (.md beside); default: a new run directory under runs/."),
     ] = None,
+    catalogue: CatalogueOption = None,
 ) -> None:
     """Execute every template's ground-truth sequence in physics (the simulation's ceiling)."""
+    load_or_exit(catalogue)  # the loader's error, exit code 2, before anything starts
+    path = None if catalogue is None else str(catalogue)
     chosen = names(templates, "--templates", what="template") if templates else None
-    chosen = run_or_exit(resolve_templates, chosen)  # before a backend starts
+    chosen = run_or_exit(resolve_templates, chosen, path)  # before a backend starts
     with started_backend(backend, workers, address) as runner:  # before anything is written
-        report = run_or_exit(run_benchmark, trials, seed, chosen, workers, runner)
+        report = run_or_exit(run_benchmark, trials, seed, chosen, workers, runner, path)
     publish(report, default_out(out, "oracle", "oracle.json"), format_report(report))
 
 

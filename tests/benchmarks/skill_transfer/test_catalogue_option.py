@@ -47,6 +47,7 @@ def no_agent(monkeypatch: pytest.MonkeyPatch) -> None:
         ["bench", "skill-transfer", "--agents", "pattern"],
         ["bench", "skill-transfer", "--agents", "pattern", "--execution", "physics"],
         ["bench", "link-prediction", "--agents", "transe", "--seeds", "1"],
+        ["bench", "oracle", "--templates", "Pour_Tea_e"],
         ["leaderboard", "--stages", "make-drink"],
     ],
 )
@@ -137,3 +138,12 @@ def test_leaderboard_make_drink_stage_reports_the_catalogue(tmp_path: Path) -> N
     assert result.data["catalogue"] == describe(path)
     assert result.data["tests"] == len(load_catalogue(path).tests())
     assert str(path) in result.markdown
+
+
+def test_the_oracle_benchmark_resolves_the_catalogues_templates() -> None:
+    from benchmarks.skill_transfer.oracle_execution import resolve_templates
+
+    path = committed_catalogues("text-only")[1]
+    assert resolve_templates(None, str(path)) == list(load_catalogue(path).templates)
+    with pytest.raises(ValueError, match="unknown template"):
+        resolve_templates(["Pour_Tea_e"], str(path))
