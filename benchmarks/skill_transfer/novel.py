@@ -63,21 +63,71 @@ def _bound(reports: Sequence[dict[str, Any]], key: str) -> float:
     return sum(float(r[key]) * len(r["tests"]) for r in reports) / total
 
 
-def run_novel(agents: Sequence[str], seeds: int, workers: int, progress=print) -> dict[str, Any]:
-    """The report: per level (``packaged`` and the four), every agent's pooled accuracy."""
+def novel_jobs() -> list[tuple[str, str | None]]:
+    """``(level, catalogue path)``: the packaged catalogue, then seed by seed every level."""
     from kg.makedrink.novel import LEVELS, committed_catalogues
 
+    by_level = {level: committed_catalogues(level) for level in LEVELS}
     jobs: list[tuple[str, str | None]] = [(PACKAGED, None)]
-    jobs += [(level, str(p)) for level in LEVELS for p in committed_catalogues(level)]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(_run_one, (path, tuple(agents), seeds)) for _, path in jobs]
-        reports = []
-        for (level, path), future in zip(jobs, futures, strict=True):
-            reports.append(future.result())
-            progress(f"[novel] {level} {path or 'packaged'} done")
+    for index in range(max(len(paths) for paths in by_level.values())):
+        jobs += [(lv, str(paths[index])) for lv, paths in by_level.items() if index < len(paths)]
+    return jobs
+
+
+def _cached(cache: Path | None, level: str, path: str | None) -> Path | None:
+    return None if cache is None else cache / f"{level}-{Path(path or 'packaged').stem}.json"
+
+
+def run_novel(
+    agents: Sequence[str],
+    seeds: int,
+    workers: int,
+    progress=print,
+    cache: Path | None = None,
+    only_cached: bool = False,
+) -> dict[str, Any]:
+    """The report: per level (``packaged`` and the four), every agent's pooled accuracy.
+
+    Args:
+        agents: Agent names.
+        seeds: Seeds per agent.
+        workers: Processes, one catalogue each.
+        progress: Receives one line per catalogue.
+        cache: A directory keeping each catalogue's report as it completes (a rerun reuses
+            them; a cached report must hold the same agents and seeds).
+        only_cached: Aggregate the cached reports only (the catalogues not run yet are left
+            out and listed under ``missing``).
+    """
+    import json
+
+    from kg.makedrink.novel import LEVELS
+
+    jobs = novel_jobs()
+    done: dict[int, dict[str, Any]] = {}
+    for i, (level, path) in enumerate(jobs):
+        file = _cached(cache, level, path)
+        if file is not None and file.exists():
+            report = json.loads(file.read_text())
+            if set(agents) <= set(report["agents"]) and report["seeds"] == seeds:
+                done[i] = report
+    todo = [i for i in range(len(jobs)) if i not in done]
+    if todo and not only_cached:
+        if cache is not None:
+            cache.mkdir(parents=True, exist_ok=True)
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {i: pool.submit(_run_one, (jobs[i][1], tuple(agents), seeds)) for i in todo}
+            for i, future in futures.items():
+                report = {**future.result(), "seeds": seeds}
+                done[i] = report
+                file = _cached(cache, *jobs[i])
+                if file is not None:
+                    file.write_text(json.dumps(report))
+                progress(f"[novel] {jobs[i][0]} {jobs[i][1] or 'packaged'} done")
     levels: dict[str, Any] = {}
     for level in [PACKAGED, *LEVELS]:
-        mine = [r for (lv, _), r in zip(jobs, reports, strict=True) if lv == level]
+        mine = [done[i] for i, (lv, _) in enumerate(jobs) if lv == level and i in done]
+        if not mine:
+            continue
         levels[level] = {
             "catalogues": [r["catalogue"] for r in mine],
             "tests": sum(len(r["tests"]) for r in mine),
@@ -97,6 +147,7 @@ def run_novel(agents: Sequence[str], seeds: int, workers: int, progress=print) -
         "seeds": seeds,
         "agents": list(agents),
         "levels": levels,
+        "missing": [jobs[i][1] or PACKAGED for i in range(len(jobs)) if i not in done],
     }
 
 
@@ -125,6 +176,8 @@ def markdown(report: dict[str, Any]) -> str:
     ):
         cells = [f"{100 * report['levels'][lv][key]:.1f}" for lv in levels]
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    if report.get("missing"):
+        lines += ["", f"Not run (time): {', '.join(report['missing'])}."]
     return "\n".join(lines) + "\n"
 
 
@@ -135,6 +188,12 @@ def command(
     seeds: Annotated[int, typer.Option(min=1, help="Seeds per agent.")] = 3,
     workers: Annotated[int, typer.Option(min=1, help="Processes (one catalogue each).")] = 2,
     out: Annotated[Path | None, typer.Option(help="JSON report (.md beside).")] = None,
+    cache: Annotated[
+        Path | None, typer.Option(help="Keep each catalogue's report here (reruns reuse them).")
+    ] = None,
+    only_cached: Annotated[
+        bool, typer.Option("--only-cached", help="Aggregate the cached reports only.")
+    ] = False,
 ) -> None:
     """Skill transfer (symbolic) on the packaged tests and the committed novel catalogues."""
     from benchmarks.common.cli import names, publish
@@ -143,7 +202,7 @@ def command(
 
     chosen = names(agents, "--agents", what="agent")
     check_agents(chosen, physics=False)
-    report = run_novel(chosen, seeds, workers, progress=typer.echo)
+    report = run_novel(chosen, seeds, workers, typer.echo, cache, only_cached)
     publish(report, default_out(out, "skill-transfer-novel", "novel.json"), markdown(report))
 
 
