@@ -106,7 +106,11 @@ class HandlingView:
         self.beverages = sorted({t.head for r in BEVERAGE_RELATIONS for t in kb.triples(r)})
         used = self._prior_step_entities()
         self.values: dict[str, list[str]] = {
-            "form": self._concepts("form", lambda e: "particle_radius" in e.properties),
+            "form": self._concepts(
+                "form",
+                lambda e: "particle_radius" in e.properties
+                and not set(kb.neighbours(e.name, direction="in")) & used,  # not the kettle's
+            ),
             "packaging": self._concepts(
                 "packaging",
                 lambda e: (
@@ -119,8 +123,9 @@ class HandlingView:
         self.affords = {
             value: frozenset(kb.neighbours(value, "affords")) for value in self.values["packaging"]
         }
-        self._value_words = {
-            value: words(_label(kb, value) + " " + kb.get_entity(value).description)
+        self._value_words = {  # the label's every word, the description's content words
+            value: set(re.findall(r"[a-z]+", _label(kb, value).lower()))
+            | words(kb.get_entity(value).description)
             for values in self.values.values()
             for value in values
         }
@@ -167,17 +172,25 @@ class HandlingView:
         return Reading(inferred, "inferred" if inferred else "unknown")
 
     def text_scores(self, beverage: str, attribute: str) -> dict[str, float]:
-        """Per value: the share of its label and description words in the beverage's text."""
+        """Per value: the largest share of its words that one sentence of the description holds.
+
+        A value's words are its label's and its description's (:func:`words`); the
+        descriptions of the attributes the graph states are removed from every sentence first.
+        """
         entity = self.kb.get_entity(beverage)
-        text = words(entity.description)
+        known: set[str] = set()
         for relation in BEVERAGE_RELATIONS:  # explain away what the graph already states
             for tail in self.kb.neighbours(beverage, relation):
-                text -= words(self.kb.get_entity(tail).description)
+                known |= words(self.kb.get_entity(tail).description)
+        sentences = [
+            set(re.findall(r"[a-z]+", part.lower())) - known
+            for part in re.split(r"[.;:!?]", entity.description)
+        ]
         scores = {}
         for value in self.values[attribute]:
             vocabulary = self._value_words[value]
             if vocabulary:
-                scores[value] = len(vocabulary & text) / len(vocabulary)
+                scores[value] = max(len(vocabulary & s) / len(vocabulary) for s in sentences)
         return scores
 
     def _features(self, beverage: str, skip: str) -> set[str]:

@@ -74,8 +74,9 @@ def novel_jobs() -> list[tuple[str, str | None]]:
     return jobs
 
 
-def _cached(cache: Path | None, level: str, path: str | None) -> Path | None:
-    return None if cache is None else cache / f"{level}-{Path(path or 'packaged').stem}.json"
+def _cached(cache: Path | None, level: str, path: str | None, agent: str) -> Path | None:
+    stem = Path(path or PACKAGED).stem
+    return None if cache is None else cache / f"{level}-{stem}-{agent}.json"
 
 
 def run_novel(
@@ -88,67 +89,91 @@ def run_novel(
 ) -> dict[str, Any]:
     """The report: per level (``packaged`` and the four), every agent's pooled accuracy.
 
+    One job is one agent on one catalogue (the packaged one first, then the novel ones seed
+    by seed, so that a partial run covers every level).
+
     Args:
         agents: Agent names.
         seeds: Seeds per agent.
-        workers: Processes, one catalogue each.
-        progress: Receives one line per catalogue.
-        cache: A directory keeping each catalogue's report as it completes (a rerun reuses
-            them; a cached report must hold the same agents and seeds).
-        only_cached: Aggregate the cached reports only (the catalogues not run yet are left
-            out and listed under ``missing``).
+        workers: Processes, one job each.
+        progress: Receives one line per job.
+        cache: A directory keeping each job's report as it completes; a rerun reuses those
+            of the same seeds (delete an agent's files to rerun it).
+        only_cached: Aggregate the cached reports only; the jobs not run are listed under
+            ``missing`` and an agent's figure of a level is over the catalogues it ran.
     """
     import json
 
     from kg.makedrink.novel import LEVELS
 
-    jobs = novel_jobs()
-    done: dict[int, dict[str, Any]] = {}
-    for i, (level, path) in enumerate(jobs):
-        file = _cached(cache, level, path)
+    catalogues = novel_jobs()
+    jobs = [(level, path, agent) for level, path in catalogues for agent in agents]
+    done: dict[tuple[str, str | None, str], dict[str, Any]] = {}
+    for job in jobs:
+        file = _cached(cache, *job)
         if file is not None and file.exists():
             report = json.loads(file.read_text())
-            if set(agents) <= set(report["agents"]) and report["seeds"] == seeds:
-                done[i] = report
-    todo = [i for i in range(len(jobs)) if i not in done]
+            if report.get("seeds") == seeds:
+                done[job] = report
+    todo = [job for job in jobs if job not in done]
     if todo and not only_cached:
         if cache is not None:
             cache.mkdir(parents=True, exist_ok=True)
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {i: pool.submit(_run_one, (jobs[i][1], tuple(agents), seeds)) for i in todo}
-            for i, future in futures.items():
+            futures = {job: pool.submit(_run_one, (job[1], (job[2],), seeds)) for job in todo}
+            for job, future in futures.items():
                 report = {**future.result(), "seeds": seeds}
-                done[i] = report
-                file = _cached(cache, *jobs[i])
+                done[job] = report
+                file = _cached(cache, *job)
                 if file is not None:
                     file.write_text(json.dumps(report))
-                progress(f"[novel] {jobs[i][0]} {jobs[i][1] or 'packaged'} done")
+                progress(f"[novel] {job[2]} on {job[1] or PACKAGED} done")
     levels: dict[str, Any] = {}
     for level in [PACKAGED, *LEVELS]:
-        mine = [done[i] for i, (lv, _) in enumerate(jobs) if lv == level and i in done]
-        if not mine:
+        paths = [p for lv, p in catalogues if lv == level]
+        ran = {p: next(done[j] for j in done if j[:2] == (level, p)) for p in paths
+               if any(j[:2] == (level, p) for j in done)}  # fmt: skip
+        if not ran:
             continue
+        mine = list(ran.values())
         levels[level] = {
             "catalogues": [r["catalogue"] for r in mine],
             "tests": sum(len(r["tests"]) for r in mine),
             "oracle_sequence_accuracy": _bound(mine, "oracle_sequence_accuracy"),
             "category_baseline_accuracy": _bound(mine, "category_baseline_accuracy"),
-            "agents": {a: _pooled(mine, a, seeds) for a in agents},
-            "per_catalogue": {
-                r["catalogue"]["path"]: {
-                    a: r["agents"][a]["sequence_accuracy"]["mean"] for a in agents
-                }
-                for r in mine
-            },
+            "agents": {},
+            "per_catalogue": {},
         }
+        for agent in agents:
+            reports = [done[(level, p, agent)] for p in paths if (level, p, agent) in done]
+            if not reports:
+                continue
+            entry = _pooled(reports, agent, seeds)
+            entry["catalogues"] = len(reports)
+            entry["tests"] = sum(len(r["tests"]) for r in reports)
+            levels[level]["agents"][agent] = entry
+            for r in reports:
+                levels[level]["per_catalogue"].setdefault(r["catalogue"]["path"], {})[agent] = r[
+                    "agents"
+                ][agent]["sequence_accuracy"]["mean"]
     return {
         "benchmark": "skill_transfer_novel",
         "execution": "none",
         "seeds": seeds,
         "agents": list(agents),
         "levels": levels,
-        "missing": [jobs[i][1] or PACKAGED for i in range(len(jobs)) if i not in done],
+        "missing": [f"{a} on {p or PACKAGED}" for lv, p, a in jobs if (lv, p, a) not in done],
     }
+
+
+def _cell(entry: dict[str, Any] | None, level: dict[str, Any]) -> str:
+    """``mean ± std``, with ``(k of n catalogues)`` when the agent ran only some of them."""
+    if entry is None:
+        return "—"
+    text = f"{100 * entry['mean']:.1f} ± {100 * entry['std']:.1f}"
+    if entry["catalogues"] < len(level["catalogues"]):
+        text += f" ({entry['catalogues']} of {len(level['catalogues'])} cat.)"
+    return text
 
 
 def markdown(report: dict[str, Any]) -> str:
@@ -164,10 +189,12 @@ def markdown(report: dict[str, Any]) -> str:
         "|---|" + "---:|" * len(levels),
     ]
     for agent in report["agents"]:
-        cells = [report["levels"][lv]["agents"][agent] for lv in levels]
+        cells = [report["levels"][lv]["agents"].get(agent) for lv in levels]
         lines.append(
             f"| {agent} | "
-            + " | ".join(f"{100 * c['mean']:.1f} ± {100 * c['std']:.1f}" for c in cells)
+            + " | ".join(
+                _cell(c, report["levels"][lv]) for c, lv in zip(cells, levels, strict=True)
+            )
             + " |"
         )
     for key, label in (
