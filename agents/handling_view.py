@@ -184,7 +184,7 @@ class HandlingView:
                 known |= words(self.kb.get_entity(tail).description)
         sentences = [
             set(re.findall(r"[a-z]+", part.lower())) - known
-            for part in re.split(r"[.;:!?]", entity.description)
+            for part in re.split(r"[.!?]", entity.description)
         ]
         scores = {}
         for value in self.values[attribute]:
