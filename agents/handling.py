@@ -65,7 +65,7 @@ class HandlingWeights:
     uses: float = 0.0
     form: float = 0.5
     packaging: float = 0.0
-    affordances: float = 0.5
+    affordances: float = 1.0
     category: float = 0.0
     text_threshold: float = 0.4
 

@@ -206,8 +206,11 @@ class HandlingView:
         if shape:
             features.add(f"shape:{shape}")
         size = entity.properties.get("size")
-        if isinstance(size, list) and size:
-            features.add(f"thin:{min(float(x) for x in size) < 0.015}")  # m
+        if isinstance(size, list) and len(size) == 3:
+            x, y, z = (float(v) for v in size)
+            features.add(f"thin:{min(x, y, z) < 0.015}")  # m
+            if max(x, y) > 0:  # height over width, in octaves: tins and jars squat, bottles tall
+                features.add(f"aspect:{round(math.log2(z / max(x, y)))}")
         mass = entity.properties.get("mass")
         if isinstance(mass, (int, float)) and mass > 0:
             features.add(f"mass:{math.floor(math.log10(float(mass)))}")  # decade of kg
