@@ -29,7 +29,12 @@ with ``skillkg data novel-catalogue`` seeds 100-104 at every level (disjoint fro
 evaluation seeds 0-4), never on the 27 packaged tests nor the evaluation catalogues: every
 setting of :func:`weight_grid` is scored by sequence accuracy over the development tests; the
 best wins, ties going to the earliest (simplest) setting. The table is committed in
-``results/skill_transfer/handling_selection.json``.
+``results/skill_transfer/handling_selection.json``. In full honesty: the first versions of the
+attribute inference (:class:`~agents.handling_view.HandlingView`: naive Bayes over the
+packaging's affordances, absent features as evidence, "drink" as a stop word) were compared
+on the committed ``partial`` evaluation catalogues before the development catalogues were
+set up; every later change (sentence-level reading of descriptions, the package's aspect
+ratio as a feature) and every weight was decided on the development catalogues only.
 
 Example:
     >>> from kg.makedrink import build_make_drink_kb
