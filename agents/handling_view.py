@@ -108,8 +108,10 @@ class HandlingView:
         self.values: dict[str, list[str]] = {
             "form": self._concepts(
                 "form",
-                lambda e: "particle_radius" in e.properties
-                and not set(kb.neighbours(e.name, direction="in")) & used,  # not the kettle's
+                lambda e: (
+                    "particle_radius" in e.properties
+                    and not set(kb.neighbours(e.name, direction="in")) & used
+                ),  # not the kettle's
             ),
             "packaging": self._concepts(
                 "packaging",

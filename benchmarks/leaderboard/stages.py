@@ -98,6 +98,8 @@ class Options:
 
 #: Test templates of the quick run's physics stage: one per task type.
 QUICK_TASKS = ("Pour_Tea_e", "Stir_Milk_d", "Make_Tea_c")
+#: The physics skill transfer's accuracies kept in the leaderboard's data.
+ACCURACY_KEYS = ("sequence_accuracy", "execution_accuracy", "execution_accuracy_measured")
 
 
 def quick_tasks(catalogue: Path | None) -> tuple[str, ...]:
@@ -310,7 +312,7 @@ def stage_skill_transfer(
         + "\n![skill transfer](skill_transfer/physics.png)\n"
     )
     data = {
-        name: {k: e[k] for k in ("sequence_accuracy", "execution_accuracy", "failure_reasons")}
+        name: {k: e[k] for k in (*ACCURACY_KEYS, "failure_reasons")}
         for name, e in report["agents"].items()
     }
     data["timing"] = report["timing"]

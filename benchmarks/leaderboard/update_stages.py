@@ -11,8 +11,9 @@ into the leaderboard's directory as ``extraction/leaderboard.*`` and ``alignment
   time of a SkillKG-scale update of the embedded store and, unless ``--quick``, the extracted
   make-drink templates executed in physics beside the catalogue's own (one trial seed: the
   three-seed figures are ``skillkg bench extraction --physics --seeds 3``).
-* ``alignment``: string, LINE-BFS, combined and knowledge-feature entity alignment on the synthetic two-view
-  benchmark and the hand-checked gold pairs (one seed with ``--quick``, else three).
+* ``alignment``: string, LINE-BFS, combined and knowledge-feature entity alignment on the
+  synthetic two-view benchmark and the hand-checked gold pairs (one seed with ``--quick``,
+  else three).
 """
 
 from __future__ import annotations

@@ -54,13 +54,16 @@ def run_job(job: Job, catalogue: str | None = None) -> dict[str, Any]:
         row = {
             "sequence_correct": True,
             "execution_success": result.success,
+            "execution_success_measured": result.success_measured,
+            "decided_by": list(result.decided_by),
             "failure_reason": result.failure_reason,
             "sim_time_s": result.sim_time_s,
         }
     else:
         env.reset(seed=seed, options={"task": task})
         *_, info = env.step(action)
-        row = {k: info[k] for k in ("sequence_correct", "execution_success", "failure_reason")}
+        keys = ("sequence_correct", "execution_success", "execution_success_measured")
+        row = {k: info[k] for k in (*keys, "decided_by", "failure_reason")}
         row["sim_time_s"] = info["sim_time_s"]
     row["wall_time_s"] = time.perf_counter() - begin
     return row

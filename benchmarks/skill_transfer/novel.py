@@ -205,6 +205,15 @@ def markdown(report: dict[str, Any]) -> str:
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     if report.get("missing"):
         lines += ["", f"Not run (time): {', '.join(report['missing'])}."]
+    lines += [
+        "",
+        f"Command: `python -m benchmarks.skill_transfer.novel --seeds {report['seeds']}`.",
+        "",
+        "No weight was selected on these tests: the embedding agents' choice weights by",
+        "leave-one-out on the knowledge base's priors (`symbolic.md`), their budgets on",
+        "validation triples; the handling agent's weights on development catalogues",
+        "(seeds 100-104, `handling_selection.json`); pattern matching has none.",
+    ]
     return "\n".join(lines) + "\n"
 
 

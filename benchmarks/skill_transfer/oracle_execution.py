@@ -29,7 +29,7 @@ from benchmarks.common.catalogue import CatalogueOption, load_or_exit
 from benchmarks.common.cli import names, publish, run_or_exit, started_backend
 from benchmarks.common.runs import default_out
 
-GOAL_SUCCESS = 0.95  # overall success rate the oracle sequences should reach
+GOAL_SUCCESS = 0.98  # overall success rate the oracle sequences should reach (issue 13)
 #: Report keys that describe the run (machine, backend, times), not the figures.
 RUN_KEYS: tuple[str, ...] = ("machine", "timing")
 
@@ -75,6 +75,8 @@ def run_episode(episode: tuple[str, int], catalogue: str | None = None) -> dict[
         "template": template,
         "seed": seed,
         "success": result.success,
+        "success_measured": result.success_measured,
+        "decided_by": list(result.decided_by),
         "failure_reason": result.failure_reason,
         "failure_kind": _reason_kind(result.failure_reason),
         "failed_step": next((s.step for s in result.steps if not s.success), None),
@@ -154,6 +156,8 @@ def run_benchmark(
         task_type = catalogue.template(str(row["template"])).task_type
         by_type.setdefault(task_type, []).append(bool(row["success"]))
     overall = sum(bool(r["success"]) for r in rows) / len(rows)
+    measured = sum(bool(r["success_measured"]) for r in rows) / len(rows)
+    decided = Counter("+".join(r["decided_by"]) for r in rows)
     return {
         "benchmark": "oracle_execution",
         "catalogue": describe(catalogue_path),
@@ -163,6 +167,8 @@ def run_benchmark(
         "goal_success": GOAL_SUCCESS,
         "overall_success": overall,
         "goal_met": overall >= GOAL_SUCCESS,
+        "overall_success_measured": measured,
+        "decided_by": dict(sorted(decided.items())),
         "per_task_type": {t: sum(v) / len(v) for t, v in by_type.items()},
         "per_template": per_template,
         "failure_histogram": dict(Counter(r["failure_kind"] for r in rows if r["failure_kind"])),
@@ -199,7 +205,12 @@ def format_report(report: dict[str, object]) -> str:
     verdict = "met" if report["goal_met"] else "NOT met"
     lines += [
         "",
-        f"overall: {report['overall_success']:.1%} (goal >= {GOAL_SUCCESS:.0%}: {verdict})",
+        f"overall: {report['overall_success']:.1%} (goal >= {GOAL_SUCCESS:.0%}: {verdict}); "
+        f"with the declared rules left out (measured checks only): "
+        f"{report['overall_success_measured']:.1%}",
+        "decided by: "
+        + ", ".join(f"{k} x{v}" for k, v in report["decided_by"].items())  # type: ignore[union-attr]
+        + " (step: a step failed; measured / rule: the kinds of goal check that decided)",
         "failure reasons: "
         + (", ".join(f"{k} x{v}" for k, v in sorted(histogram.items())) or "none"),
         f"{report['random_plans']} RRT plans",

@@ -235,6 +235,10 @@ def summarise_agent(records: Sequence[dict[str, Any]], seeds: int) -> dict[str, 
     return {
         "sequence_accuracy": aggregate([rate(rows, "sequence_correct") for rows in per_seed]),
         "execution_accuracy": aggregate([rate(rows, "execution_success") for rows in per_seed]),
+        "execution_accuracy_measured": aggregate(
+            [rate(rows, "execution_success_measured") for rows in per_seed]
+        ),
+        "decided_by": dict(sorted(Counter("+".join(r["decided_by"]) for r in records).items())),
         "by_task_type": {
             t: {
                 "sequence_accuracy": rate(

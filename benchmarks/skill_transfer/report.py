@@ -30,9 +30,9 @@ def markdown_table(report: dict[str, Any]) -> str:
         f"(`{report['env_id']}`, mean ± std over seeds, percent).",
         "",
         *_catalogue_line(report),
-        "| agent | sequence acc. | execution acc. | paper sequence | paper execution "
-        "| failure reasons |",
-        "|---|---:|---:|---:|---:|---|",
+        "| agent | sequence acc. | execution acc. | execution acc., measured checks only "
+        "| paper sequence | paper execution | failure reasons |",
+        "|---|---:|---:|---:|---:|---:|---|",
     ]
     rows = dict(report["agents"])
     rows["oracle bound"] = report["oracle"]
@@ -42,8 +42,16 @@ def markdown_table(report: dict[str, Any]) -> str:
         failures = ", ".join(f"{k} x{v}" for k, v in entry["failure_reasons"].items()) or "-"
         lines.append(
             f"| {name} | {_pct(entry['sequence_accuracy'])} | {_pct(entry['execution_accuracy'])}"
+            f" | {_pct(entry['execution_accuracy_measured'])}"
             f" | {paper[0] if paper else '-'} | {paper[1] if paper else '-'} | {failures} |"
         )
+    lines += [
+        "",
+        "Execution accuracy counts an episode a success when every step ran and every goal "
+        "check holds; the measured-only column leaves out the checks that are declared rules "
+        "(carbonation foaming over: no physical model), keeping those read from the simulated "
+        "state.",
+    ]
     types = sorted({t for e in rows.values() for t in e["by_task_type"]})
     lines += [
         "",

@@ -23,6 +23,7 @@ the rare plans that needed OMPL's process-wide random generator).
 
 from __future__ import annotations
 
+import gc
 import time
 from collections.abc import Callable, Sequence
 
@@ -136,6 +137,12 @@ class PhysicsExecutor:
     def begin(self, task: str, seed: int | None = None) -> None:
         """Build the task's world for trial ``seed`` (the arm at home, nothing moved yet)."""
         self.close_video()
+        # The previous episode's world, robot and observers refer to one another (cycles that
+        # hold MjModel/MjData copies of several MB); collect them now rather than whenever the
+        # cyclic collector next runs, or a long run's memory grows by an episode's worth each
+        # time (measured: +120 MB over 36 physics episodes without this, see benchmarks.soak).
+        self.world = self.robot = self.trace = self.video = None
+        gc.collect()
         self.world = world = build_world(self.catalogue, task, seed, self.randomization)
         if self.on_world is not None:
             self.on_world(world)

@@ -39,13 +39,16 @@ from the seed only: each object's offset
 from its area centre and its yaw, its mass and friction, and a fixed perception error per object
 that the robot sees on every position it reads (:meth:`World.perceived_position`). A
 template's scene is composed and compiled once per process at the nominal placements; a trial
-copies it and moves the objects (with their content) in the ``home`` keyframe.
+copies it and moves the objects (with their content) in the ``home`` keyframe. The compiled
+scenes are kept in a least-recently-used cache of ``BASE_CACHE_SIZE`` templates, so a long run
+over many catalogues (novel-object catalogues, a soak) holds a bounded number of them.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -247,13 +250,15 @@ class _Base:
     yaws: dict[str, float]
 
 
-_BASES: dict[tuple[str, str], _Base] = {}
+BASE_CACHE_SIZE = 8  # compiled template scenes kept per process (~6 MB each; a miss: ~0.3 s CPU)
+_BASES: OrderedDict[tuple[str, str], _Base] = OrderedDict()
 
 
 def _base(catalogue: Catalogue, template: Template) -> _Base:
     """Compose and compile the template's scene once, every object at its area's centre."""
     key = (str(catalogue.path), template.key)
     if key in _BASES:
+        _BASES.move_to_end(key)
         return _BASES[key]
     layout = layout_of(catalogue, template)
     yaws = {name: NOMINAL_YAW.get(obj.kind, 0.0) for name, obj in layout.objects.items()}
@@ -277,6 +282,8 @@ def _base(catalogue: Catalogue, template: Template) -> _Base:
             tree = model.body_treeid[object_body_id(model, name)]
             model.tree_sleep_policy[tree] = mujoco.mjtSleepPolicy.mjSLEEP_AUTO_ALLOWED
     _BASES[key] = base = _Base(model, layout, owned, yaws)
+    while len(_BASES) > BASE_CACHE_SIZE:
+        _BASES.popitem(last=False)
     return base
 
 

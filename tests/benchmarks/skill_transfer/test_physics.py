@@ -62,15 +62,22 @@ def test_report_files(report: dict, tmp_path: Path) -> None:
 
 
 def test_summary_over_seeds_is_the_mean_of_per_seed_rates() -> None:
+    # seed 1's failure is a declared rule only (foaming over): measured-only, it succeeds
     records = [
         {"seed": s, "task_type": "Pour_Drink", "sequence_correct": c, "execution_success": e,
+         "execution_success_measured": m, "decided_by": d,
          "failure_reason": None if e else "dropped: the cup fell"}
-        for s, c, e in [(0, True, True), (0, False, False), (1, True, False), (1, True, True)]
+        for s, c, e, m, d in [
+            (0, True, True, True, ["measured"]), (0, False, False, False, ["step"]),
+            (1, True, False, True, ["rule"]), (1, True, True, True, ["measured", "rule"]),
+        ]
     ]  # fmt: skip
     summary = summarise_agent(records, seeds=2)
     assert summary["sequence_accuracy"]["per_seed"] == [0.5, 1.0]
     assert summary["execution_accuracy"]["per_seed"] == [0.5, 0.5]
     assert summary["execution_accuracy"]["std"] == 0.0
+    assert summary["execution_accuracy_measured"]["per_seed"] == [0.5, 1.0]
+    assert summary["decided_by"] == {"measured": 1, "measured+rule": 1, "rule": 1, "step": 1}
     assert summary["failure_reasons"] == {"dropped": 2}
 
 
