@@ -140,7 +140,8 @@ class PhysicsExecutor:
         # The previous episode's world, robot and observers refer to one another (cycles that
         # hold MjModel/MjData copies of several MB); collect them now rather than whenever the
         # cyclic collector next runs, or a long run's memory grows by an episode's worth each
-        # time (measured: +120 MB over 36 physics episodes without this, see benchmarks.soak).
+        # time (``skillkg bench soak --runs physics``: +120 MB over 36 episodes after warm-up
+        # before this and the bounded scene cache of ``world.build``, +7.8 MB over 90 after).
         self.world = self.robot = self.trace = self.video = None
         gc.collect()
         self.world = world = build_world(self.catalogue, task, seed, self.randomization)
