@@ -287,7 +287,7 @@ def stage_skill_transfer(
     from benchmarks.skill_transfer.physics import PhysicsConfig, run_physics
     from benchmarks.skill_transfer.report import markdown_table, write_report
 
-    agents = ("pattern", "transe", "distmult", "line-bfs", "rgcn", "ppo", "dqn")
+    agents = ("pattern", "transe", "distmult", "line-bfs", "rgcn", "handling", "ppo", "dqn")
     config = PhysicsConfig(
         agents=("pattern", "transe", "ppo") if options.quick else agents,
         seeds=1 if options.quick else 3,

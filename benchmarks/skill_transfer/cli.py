@@ -55,7 +55,7 @@ def command(
     agents: Annotated[
         str,
         typer.Option(help="Comma-separated agent names (registry names, ppo, dqn, module:Class)."),
-    ] = "pattern,distmult,transe,line-bfs,rgcn",
+    ] = "pattern,distmult,transe,line-bfs,rgcn,handling",
     seeds: Annotated[int, typer.Option(min=1, help="Seeds per agent.")] = 3,
     execution: Annotated[str, typer.Option(help="none (sequences only) or physics.")] = "none",
     trials: Annotated[int, typer.Option(min=1, help="Physics trials per test template.")] = 5,

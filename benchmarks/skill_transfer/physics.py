@@ -49,6 +49,11 @@ ORACLE = "oracle"
 #: Goals of the issue: LINE-BFS sequence and execution accuracy.
 GOAL_LINE_BFS_SEQUENCE = 1.0
 GOAL_LINE_BFS_EXECUTION = 0.95
+#: The strongest agent (issue 12): 26 of the 27 packaged tests chosen right, and its
+#: execution accuracy at least 95% of its sequence accuracy.
+STRONGEST = "handling"
+GOAL_STRONGEST_SEQUENCE = 26 / 27
+GOAL_STRONGEST_EXECUTION_SHARE = 0.95
 
 #: Report keys that describe the run (machine, backend, wall times), not the figures: two runs
 #: with the same configuration and seeds agree in everything else, whatever the backend.
@@ -357,6 +362,13 @@ def goals(agents: dict[str, dict[str, Any]]) -> dict[str, Any]:
         out["line_bfs_sequence_100"] = entry["sequence_accuracy"]["mean"] >= GOAL_LINE_BFS_SEQUENCE
         out["line_bfs_execution_95"] = (
             entry["execution_accuracy"]["mean"] >= GOAL_LINE_BFS_EXECUTION
+        )
+    if STRONGEST in agents:
+        entry = agents[STRONGEST]
+        sequence = entry["sequence_accuracy"]["mean"]
+        out["strongest_sequence_26_of_27"] = sequence >= GOAL_STRONGEST_SEQUENCE
+        out["strongest_execution_95_percent_of_sequence"] = (
+            entry["execution_accuracy"]["mean"] >= GOAL_STRONGEST_EXECUTION_SHARE * sequence
         )
     if "pattern" in agents:
         base = agents["pattern"]

@@ -11,6 +11,7 @@ import pytest
 from benchmarks.skill_transfer.physics import (
     ORACLE,
     PhysicsConfig,
+    goals,
     run_physics,
     summarise_agent,
     trial_seed,
@@ -93,3 +94,16 @@ def test_unknown_task_is_refused() -> None:
 def test_the_oracle_and_repeated_names_are_refused(agents: tuple, message: str) -> None:
     with pytest.raises(ValueError, match=message):  # before any episode is chosen or played
         run_physics(PhysicsConfig(agents=agents, seeds=1, trials=1, tasks=("Stir_Milk_d",)))
+
+
+def test_goals_of_the_strongest_agent() -> None:
+    def entry(sequence: float, execution: float) -> dict:
+        return {"sequence_accuracy": {"mean": sequence}, "execution_accuracy": {"mean": execution}}
+
+    met = goals({"handling": entry(1.0, 0.96)})
+    assert met == {
+        "strongest_sequence_26_of_27": True,
+        "strongest_execution_95_percent_of_sequence": True,
+    }
+    unmet = goals({"handling": entry(25 / 27, 0.85 * 25 / 27)})
+    assert not any(unmet.values())
