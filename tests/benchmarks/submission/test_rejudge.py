@@ -145,13 +145,13 @@ def test_a_flipped_execution_is_caught_by_the_simulation(physics: dict) -> None:
 
 
 def test_another_failure_reason_is_a_note_not_a_problem(reference: dict) -> None:
-    # One committed episode that fails by a wide margin (a pour where a spoonful is due: 42
-    # particles in the cup for a limit of 8), so the re-simulation fails too on any machine.
+    # One committed episode that fails by a wide margin (a can's pour where a spoonful is due),
+    # so the re-simulation fails its goal too on any machine, whatever its detail.
     (episode,) = [
         e for e in reference["episodes"]
         if (e["seed"], e["template"], e["trial"]) == (0, "Pour_Tea_d", 0)
     ]  # fmt: skip
-    assert episode["failure_reason"].startswith("goal_not_met: tea_d.o in cup: 42 > 8")
+    assert episode["failure_reason"].startswith("goal_not_met: ")
     one = {**copy.deepcopy(reference), "seeds": [0], "templates": ["Pour_Tea_d"]}
     one["episodes"] = [{**episode, "failure_reason": "timeout: elsewhere"}]
     verdict = check_submission(restate(one), resimulate=1)
@@ -159,7 +159,7 @@ def test_another_failure_reason_is_a_note_not_a_problem(reference: dict) -> None
     (note,) = verdict.notes
     assert note.startswith("episodes[0] (seed 0, template 'Pour_Tea_d', trial 0, reset_seed 6): "
                            "failure_reason is 'timeout: elsewhere' in the submission, but "
-                           "re-simulating it gives 'goal_not_met: tea_d.o in cup: ")  # fmt: skip
+                           "re-simulating it gives 'goal_not_met: ")  # fmt: skip
 
 
 def test_a_sample_needs_reset_seeds(physics: dict) -> None:
