@@ -109,7 +109,10 @@ def release_pins(model: mujoco.MjModel, data: mujoco.MjData, spoon: str) -> int:
 # ---------------------------------------------------------------------------- grasp limit
 PAD_COMPLIANCE = 0.001  # m, how far the rubber pads give: a face point this close touches
 PATCH_GRID = (22, 32)  # sample points across each pad face (its width, its height): 1 mm apart
-COMPLIANCE_STEPS = 5  # depths sampled from the pad's face to PAD_COMPLIANCE beyond it
+# m, spacing of the depths sampled across the pad's face, from as deep as the pad has sunk into
+# the object (MuJoCo's soft contacts let it: deeper the lighter the object) to PAD_COMPLIANCE
+# beyond it: 0.25 mm, a sixth of the thinnest wall (a sachet's 1.5 mm foil)
+DEPTH_STEP = 0.00025
 EQUALITY_ROW = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)  # efc_type of an equality's rows
 MIN_PATCH_AREA = 4e-5  # m^2 (40 mm^2), the least contact patch of a pad that engages a grasp
 
@@ -159,8 +162,10 @@ def contact_patch(
     """The contact patch of pad geom ``pad`` on the object whose root body is ``body``.
 
     The pad's face toward ``toward`` (a point between the pads) is sampled on a
-    :data:`PATCH_GRID`; a sample touches when, at its place on the face or pushed up to
-    :data:`PAD_COMPLIANCE` into the object, it lies inside one of the object's geoms.
+    :data:`PATCH_GRID`; a sample touches when, at its place on the face, pushed up to
+    :data:`PAD_COMPLIANCE` into the object, or drawn back into the pad as deep as the pad has
+    sunk into the object (its contacts' deepest penetration: the face may then lie past a
+    thin wall), it lies inside one of the object's geoms.
     """
     rotation = data.geom_xmat[pad].reshape(3, 3)
     centre, half = data.geom_xpos[pad], model.geom_size[pad]
@@ -176,7 +181,10 @@ def contact_patch(
         and (model.geom_contype[g] or model.geom_conaffinity[g])
     ]
     touching = np.zeros(uu.size, dtype=bool)
-    for depth in np.linspace(0.0, PAD_COMPLIANCE, COMPLIANCE_STEPS):  # thin walls included
+    contacts = pad_contacts(model, data, pad, body)
+    sunk = float(np.clip(-np.min(data.contact.dist[contacts], initial=0.0), 0.0, 2 * half[1]))
+    steps = math.ceil((sunk + PAD_COMPLIANCE) / DEPTH_STEP) + 1
+    for depth in np.linspace(-sunk, PAD_COMPLIANCE, steps):  # thin walls included
         face = np.stack([uu.ravel(), np.full(uu.size, side * (half[1] + depth)), vv.ravel()])
         points = centre + (rotation @ face).T
         for g in geoms:
