@@ -65,13 +65,16 @@
   </equality>
 
   <actuator>
-    <!-- ctrl: left finger travel in m (0 open, 0.0425 closed). The stiff servo saturates at
+    <!-- ctrl: left finger travel in m (0 open, 0.0425 closed; up to 0.0485: a target 6 mm
+         past closed, GRIPPER_SQUEEZE, keeps the squeeze at the force limit at any width, as
+         the force-regulated 2F-85 does). The stiff servo saturates at
          its 60 N limit until 6 mm from the target; against the left finger's 800 N·s/m
          damping the fingers then move at 60 / 800 = 75 mm/s each (the 2F-85 closes at
-         20-150 mm/s), so pads never strike through thin walls, and squeeze with 60 N.
+         20-150 mm/s), so pads never strike through thin walls; the 60 N drives both
+         coupled fingers: each pad presses with 30 N (the 2F-85: 20-235 N).
          The speed limit is joint damping, not actuator kv: MuJoCo's implicit integration
          treats kv as unclamped and chatters when the force saturates. -->
-    <position name="fingers" joint="left_finger_joint" kp="10000" ctrlrange="0 0.0425"
+    <position name="fingers" joint="left_finger_joint" kp="10000" ctrlrange="0 0.0485"
               forcerange="-60 60"/>
   </actuator>
 </mujoco>

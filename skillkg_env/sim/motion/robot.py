@@ -35,7 +35,7 @@ from skillkg_env.sim.motion.paths import PathPlanner
 from skillkg_env.sim.naming import GRIPPER_PREFIX
 from skillkg_env.sim.robot.control import TrackResult, hold, track
 from skillkg_env.sim.robot.ik import IKSolver
-from skillkg_env.sim.robot.model import GRIPPER_CLOSED, GRIPPER_OPEN, PAD_GEOMS
+from skillkg_env.sim.robot.model import GRIPPER_OPEN, GRIPPER_SQUEEZE, PAD_GEOMS
 from skillkg_env.sim.robot.planning import CollisionChecker, PlannerConfig
 from skillkg_env.sim.robot.trajectory import time_parameterize
 from skillkg_env.sim.world import queries
@@ -314,8 +314,8 @@ class Robot:
 
     # -------------------------------------------------------------- gripper
     def close_gripper(self, what: str, allowed: Allowed | None = None) -> None:
-        """Close the fingers (they stop on whatever is between them)."""
-        self.data.ctrl[self.index.gripper_actuator_id] = GRIPPER_CLOSED
+        """Close the fingers and squeeze (they stop on whatever is between them)."""
+        self.data.ctrl[self.index.gripper_actuator_id] = GRIPPER_SQUEEZE
         self.wait(GRIPPER_CLOSE_TIME, what, allowed)
 
     def open_gripper(self, what: str, allowed: Allowed | None = None) -> None:

@@ -57,7 +57,10 @@ MIN_SPOONFUL = 3  # particles the robot wants to see in the bowl
 HEAP_DIAMETERS = 1.5  # particles this many diameters above the rim count as seen in the bowl
 PIN_SLACK = 0.003  # m, tolerance of "inside the bowl" for pinning
 WATCH_EVERY = 5  # physics steps between looks at whether the bowl has left the container
-SCOOP_VELOCITY = np.full(6, 0.25)  # rad/s, in the stock
+SCOOP_VELOCITY = np.full(6, 0.25)  # rad/s, in the stock (sweeping, and lifting out of it)
+
+#: A lift out of the stock: the joint paths of the bowl rising out of it, then levelling.
+Lift = tuple[np.ndarray, np.ndarray]
 
 
 def _opening(world: World, container: str) -> tuple[float, float]:
@@ -130,7 +133,7 @@ def scoop(robot: Robot, container: str, spoon: str) -> int:
     position = world.perceived_position(container)
     radial = math.atan2(position[1], position[0])
 
-    def plan(option: tuple[bool, float]) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+    def plan(option: tuple[bool, float]) -> tuple[np.ndarray, list[np.ndarray], list[Lift]]:
         fallback, delta = option
         heading = radial + math.radians(delta)
         return _sweeps(robot, spoon, container, heading, offset, fallback)
@@ -157,11 +160,20 @@ def scoop(robot: Robot, container: str, spoon: str) -> int:
             if np.count_nonzero(bowl_contents(world, spoon, ids, heap=heap)) >= MIN_SPOONFUL:
                 break
         lift = _LiftWatch(world, spoon, container)
+        rise, level = lifts[attempt]
         with robot.watching(lift):
+            # as slow as the sweep while the bowl comes up through the stock: the powder it
+            # pushes up resists with its inertia, at the planning speed (1.5 rad/s) a torque
+            # on the handle beyond the grip's friction (a slip)
             robot.follow(
-                lifts[attempt], f"lifting {spoon} out of {container}", allowed=inside, glide=True
+                rise,
+                f"lifting {spoon} out of {container}",
+                allowed=inside,
+                velocity=SCOOP_VELOCITY,
+                glide=True,
             )
         lift.leave()  # an arm that stopped short: the bowl's content as it is now
+        robot.follow(level, f"levelling {spoon} over {container}", allowed=inside, glide=True)
     if lift.count == 0:
         raise PrimitiveError("nothing_scooped", f"nothing in {spoon}'s bowl as it left {container}")
     return lift.count
@@ -201,8 +213,10 @@ class _LiftWatch:
 
 def _sweeps(
     robot: Robot, spoon: str, container: str, heading: float, offset, fallback: bool
-) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+) -> tuple[np.ndarray, list[np.ndarray], list[Lift]]:
     """The carry over the container, then one joint path per sweep line and its lift.
+
+    A lift is two joint paths: the bowl rising out of the stock, then levelling above it.
 
     Every sweep starts where the carry ends (over the first line), so going back up a sweep
     in reverse brings the arm there for the next one, on the same IK branch.
@@ -222,7 +236,8 @@ def _sweeps(
         else:
             legs = poses[0:3]
         sweep = robot.paths.pose_path(legs, f"scooping {container}", carry[-1])
-        lifts.append(robot.paths.pose_path(poses[3:], f"lifting {spoon}", sweep[-1]))
+        rise = robot.paths.pose_path(poses[3:4], f"lifting {spoon}", sweep[-1])
+        lifts.append((rise, robot.paths.pose_path(poses[4:], f"levelling {spoon}", rise[-1])))
         sweeps.append(sweep)
         if dip:
             break

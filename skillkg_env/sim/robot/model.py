@@ -59,6 +59,10 @@ DH_ALPHA = np.array([np.pi / 2, 0.0, 0.0, np.pi / 2, -np.pi / 2, 0.0])  # rad
 
 GRIPPER_OPEN = 0.0  # m, finger travel command: pads 85 mm apart
 GRIPPER_CLOSED = 0.0425  # m, finger travel command: pads touching
+# m, finger travel command that closes and squeezes: 6 mm past the pads touching, so the
+# 10,000 N/m servo (gripper_2f85.xml) stays at its 60 N limit whatever the object's width, as
+# the force-regulated 2F-85 does (at GRIPPER_CLOSED a 10 mm spoon handle got 51 N of the 60 N)
+GRIPPER_SQUEEZE = GRIPPER_CLOSED + 0.006
 GRIPPER_STROKE = 0.085  # m
 
 
