@@ -5,7 +5,11 @@
   above the cup's floor (through the whole content, however shallow), goes
   round :data:`STIR_TURNS` times (:data:`STIR_RATE` rev/s) along the ellipse that keeps the
   bowl :data:`STIR_CLEARANCE` from the cup's wall all round (:func:`stir_path`: a stir that
-  reaches the whole content, not only its middle) and comes out.
+  reaches the whole content, not only its middle) and comes out: up the cup's axis until the
+  bowl is just inside the rim, tipped there to :data:`DRAIN_PITCH` (past upright: the bowl's
+  tip ledge, on which content rides up as in a pocket, then slopes out of the bowl, so what
+  the bowl lifted falls back into the cup, as a spoon is tipped off over the cup) and lifted
+  out tipped (:func:`drain_path`).
 * **Dip**: the held tea bag (by its tag) comes over the cup, goes down until the fingers are
   just above the rim, moves up and down :data:`DIP_STROKES` times (:data:`DIP_AMPLITUDE`) and
   comes up until the pouch clears the rim.
@@ -42,6 +46,11 @@ STIR_TURNS = 3  # revolutions
 STIR_RATE = 2.0  # rev/s
 STIR_ABOVE = 0.03  # m, bowl bottom above the rim before going in and after coming out
 CIRCLE_POINTS = 16  # poses per revolution
+# rad, the spoon's roll about its handle as it leaves the cup: its bowl's opening turned 10 deg
+# past sideways, so the groove between the tip ledge and the lower side rim slopes out of it
+DRAIN_ROLL = math.radians(-100)
+DRAIN_RIM_GAP = 0.005  # m, the tipped bowl's highest point below the rim (it drains inside)
+DRAIN_STEP = math.radians(5)  # rad, roll between the poses of the tip (the bowl stays put)
 MIN_JOINT_SPEED = 0.05  # rad/s, floor of the per-joint limits of timed circles
 DIP_STROKES = 3  # up-and-down strokes
 DIP_AMPLITUDE = 0.03  # m
@@ -64,9 +73,10 @@ def stir(robot: Robot, spoon: str, cup: str) -> None:
     above = mouth + np.array([0.0, 0.0, STIR_ABOVE])
     space = cavity_of(world, cup)
     floor = mouth[2] - world.objects[cup].size[2] + space.center[2] - space.half_extents[2]
+    cup_body = world.model.body(world.body(cup)).name  # the spoon may touch it going out
 
-    def plan(option: tuple[bool, float]) -> tuple[np.ndarray, ...]:
-        fallback, delta = option
+    def plan(option: tuple[float, bool, float]) -> tuple[np.ndarray, ...]:
+        roll, fallback, delta = option
         heading = radial + math.radians(delta)
         rot = spoon_rotation(heading, STIR_PITCH)
         low = float(np.min(_bowl_corners(world, spoon) @ rot.T[:, 2]))  # m, below the origin
@@ -79,10 +89,15 @@ def stir(robot: Robot, spoon: str, cup: str) -> None:
         stirring = robot.paths.pose_path(
             [tcp_for(p, rot, offset) for p in circle], f"stirring {cup}", down[-1]
         )
-        up = robot.paths.pose_path([tcp_for(above, rot, offset)], "lifting", stirring[-1])
+        drain = drain_path(world, spoon, heading, roll, circle[-1], mouth, bottom[2])
+        rise = robot.paths.pose_path([tcp_for(*drain[1], offset)], "lifting", stirring[-1])
+        checker = robot.paths.checker(robot.paths.transit_config(may_touch=(cup_body,)))
+        poses = [tcp_for(p, r, offset) for p, r in [*drain[2:], (above, drain[-1][1])]]
+        up = np.vstack([rise, robot.paths.pose_path(poses, "tipping", rise[-1], checker)[1:]])
         return carry, down, stirring, up
 
-    options = [(f, d) for f in (False, True) for d in SPOON_HEADINGS]
+    rolls = (DRAIN_ROLL, -DRAIN_ROLL)  # the hand turns one way, or the other if that collides
+    options = [(r, f, d) for r in rolls for f in (False, True) for d in SPOON_HEADINGS]
     carry, down, stirring, up = first_feasible(options, plan)
     inside = Allowed(held_touch=(cup,))
     robot.follow(carry, f"bringing {spoon} over {cup}", glide=True)
@@ -113,6 +128,34 @@ def stir_path(
         bottom + semi[0] * math.cos(a) * u + semi[1] * math.sin(a) * v
         for a in np.linspace(0, 2 * math.pi * STIR_TURNS, CIRCLE_POINTS * STIR_TURNS + 1)
     ]
+
+
+def drain_path(
+    world: World,
+    spoon: str,
+    heading: float,
+    roll: float,
+    end: np.ndarray,
+    mouth: np.ndarray,
+    low: float,
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The spoon origin's poses from the stir's ``end`` to its tip over the cup, rolled.
+
+    Straight to the cup's axis (``mouth``'s x, y) at the height where the bowl, rolled
+    ``roll`` rad about its handle (:data:`DRAIN_ROLL` one way or the other), has its highest
+    point :data:`DRAIN_RIM_GAP` below the rim (never lower than ``low``, the stir's height),
+    then rolled there by :data:`DRAIN_STEP` (the bowl turned about its origin, which the cup's
+    width leaves room for).
+    """
+    rot = spoon_rotation(heading, STIR_PITCH)
+
+    def rolled(angle: float) -> np.ndarray:
+        return rot @ axis_rotation(np.array([1.0, 0.0, 0.0]), angle)
+
+    high = float(np.max(_bowl_corners(world, spoon) @ rolled(roll).T[:, 2]))
+    point = np.array([mouth[0], mouth[1], max(mouth[2] - DRAIN_RIM_GAP - high, low)])
+    steps = max(1, math.ceil(abs(roll) / DRAIN_STEP))
+    return [(end, rot)] + [(point, rolled(a)) for a in np.linspace(0.0, roll, steps + 1)]
 
 
 def _bowl_corners(world: World, spoon: str) -> np.ndarray:
