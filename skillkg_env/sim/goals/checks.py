@@ -43,11 +43,14 @@ How the thresholds were chosen (never on the test templates):
 * :data:`MIN_AGITATION` from the prior templates (``python -m
   skillkg_env.sim.goals.calibrate --seeds 0,1``, :mod:`skillkg_env.sim.goals.calibrate`;
   seeds 0 and 1, the trace's ``agitation_s``): the motions that mix gave 2.60 and 2.64 s
-  (Stir_Milk_a's stir), 2.10 and 2.44 s (Stir_Soda_c's swirl; a still liquid swirled the
-  same), 2.60 s (Make_Coffee_a) and 2.62 s (Make_Coffee_b); picking the cup up and setting it
-  down after the last ingredient gave 0.36 to 0.54 s, a powder stirred dry before the water
-  0.00 s (the water's arrival resets it). 1.5 s is 2.8 times the most that carrying gave and
-  0.7 times the least that a swirl gave. The net turn of the content about the cup's axis
+  (Stir_Milk_a's stir), 2.10 and 2.44 s (Stir_Soda_c's swirl at the 14 deg tilt of the time;
+  a still liquid swirled the same), 2.60 s (Make_Coffee_a) and 2.62 s (Make_Coffee_b); picking
+  the cup up and setting it down after the last ingredient gave 0.36 to 0.54 s, a powder
+  stirred dry before the water 0.00 s (the water's arrival resets it). 1.5 s is 2.8 times the
+  most that carrying gave and 0.7 times the least that a swirl gave. Seeds 0-4 then showed a
+  14 deg swirl leaving a packed layer jammed (0.92 s on seed 2); the tilt was raised on the
+  same prior cases (:data:`~skillkg_env.sim.primitives.mix.SWIRL_TILT`, 22 deg: 1.88 to
+  3.76 s over seeds 0-4) and the threshold kept. The net turn of the content about the cup's axis
   (``rotation_rev``) does not separate them (a swirl 0.08 to 0.09 rev, carrying 0.05 to 0.10
   rev, a stir 0.35 to 0.69 rev): it is reported as evidence only.
 * :data:`STEEP_TIME` from the same prior templates (seeds 0 and 1, the trace's ``steep_s``):

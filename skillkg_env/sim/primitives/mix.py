@@ -60,7 +60,11 @@ SWIRL_HEIGHT = 0.03  # m, cup bottom above the table while swirling
 SWIRL_RADIUS = 0.015  # m
 SWIRL_TURNS = 3  # revolutions
 SWIRL_RATE = 1.2  # rev/s
-SWIRL_TILT = math.radians(14)  # rad, the cup's tilt toward its motion while swirling
+#: rad, the cup's tilt toward its motion while swirling. Selected on the prior templates' swirl
+#: cases only (Stir_Soda_c's ground truth, Stir_Milk_a swirled; seeds 0-4): the largest least
+#: agitation over 14/18/20/22 deg was 0.92/1.66/1.70/1.88 s (threshold 1.5 s); at 14 deg a
+#: single packed layer of particles stayed jammed against the wall (seed 2).
+SWIRL_TILT = math.radians(22)
 
 
 def stir(robot: Robot, spoon: str, cup: str) -> None:

@@ -58,6 +58,11 @@ HEAP_DIAMETERS = 1.5  # particles this many diameters above the rim count as see
 PIN_SLACK = 0.003  # m, tolerance of "inside the bowl" for pinning
 WATCH_EVERY = 5  # physics steps between looks at whether the bowl has left the container
 SCOOP_VELOCITY = np.full(6, 0.25)  # rad/s, in the stock (sweeping, and lifting out of it)
+#: The bowl draws back from the far wall as it rises out of the stock, this far (m) per metre
+#: risen: rising straight up, its tip (3 mm from the wall) dragged particles up the wall and
+#: over the rim. At 1 (45 deg) the tip leaves the wall as fast as it rises and the handle,
+#: pitched 30 deg, still rises 1 - tan(30 deg) = 0.42 m per metre where it crosses the near rim.
+RISE_DRAWBACK = 1.0
 
 #: A lift out of the stock: the joint paths of the bowl rising out of it, then levelling.
 Lift = tuple[np.ndarray, np.ndarray]
@@ -110,8 +115,8 @@ def scoop_poses(
         (top + u * start + np.array([0.0, 0.0, ABOVE]), tipped),
         (top + u * start + down, tipped),
         (top + u * end + down, tipped),
-        (top + u * end + np.array([0.0, 0.0, ABOVE / 2]), tipped),
-        (top + u * end + np.array([0.0, 0.0, ABOVE]), level),
+        (top + u * (end - RISE_DRAWBACK * ABOVE / 2) + np.array([0.0, 0.0, ABOVE / 2]), tipped),
+        (top + u * (end - RISE_DRAWBACK * ABOVE / 2) + np.array([0.0, 0.0, ABOVE]), level),
     ]
 
 
