@@ -44,22 +44,32 @@ KETTLE_HANDLE_OUT = 0.035  # m, the kettle's handle bar beyond its body radius
 KETTLE_HANDLE_HEIGHT = 0.575  # of the kettle's height, the middle of its handle bar
 
 
+def object_root(name: str, mass: float, rgba: Sequence[float]) -> mjcf.RootElement:
+    """An object's MJCF root: its ``material`` of ``rgba`` and the objects' contact defaults.
+
+    Raises:
+        ValueError: If ``mass`` (kg) is not positive.
+    """
+    if mass <= 0:
+        raise ValueError(f"object {name!r}: mass must be positive, got {mass} kg")
+    root = mjcf.RootElement(model=name)
+    root.asset.add("material", name="material", rgba=list(rgba))
+    root.default.geom.set_attributes(
+        contype=1,
+        conaffinity=1,
+        condim=3,
+        friction=OBJECT_FRICTION,
+        solref=OBJECT_SOLREF,
+        material="material",
+    )
+    return root
+
+
 class Builder:
     """Collects geoms and sites of one object and spreads its mass by volume."""
 
     def __init__(self, name: str, mass: float, rgba: Sequence[float]) -> None:
-        if mass <= 0:
-            raise ValueError(f"object {name!r}: mass must be positive, got {mass} kg")
-        self.root = mjcf.RootElement(model=name)
-        self.root.asset.add("material", name="material", rgba=list(rgba))
-        self.root.default.geom.set_attributes(
-            contype=1,
-            conaffinity=1,
-            condim=3,
-            friction=OBJECT_FRICTION,
-            solref=OBJECT_SOLREF,
-            material="material",
-        )
+        self.root = object_root(name, mass, rgba)
         self.mass = mass
         self._geoms: list[tuple[mjcf.Element, float]] = []
 

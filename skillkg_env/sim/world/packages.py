@@ -33,10 +33,9 @@ from kg.makedrink.containers import Container
 from skillkg_env.sim.world.objects import (
     BOTTOM,
     LIFT,
-    OBJECT_FRICTION,
-    OBJECT_SOLREF,
     Builder,
     extents,
+    object_root,
     open_vessel,
 )
 
@@ -155,21 +154,10 @@ def bag(
     The tag is a vertical plate thin along y (the fingers close along y); ``grasp`` is its
     centre, ``pouch`` the pouch's.
     """
-    if mass <= 0:
-        raise ValueError(f"object {name!r}: mass must be positive, got {mass} kg")
     lx, ly, lz = size
     tx, ty, tz = TEA_BAG_TAG
-    root = mjcf.RootElement(model=name)
-    root.asset.add("material", name="material", rgba=list(rgba))
+    root = object_root(name, mass, rgba)
     root.asset.add("material", name="tag_material", rgba=list(TAG_RGBA))
-    root.default.geom.set_attributes(
-        contype=1,
-        conaffinity=1,
-        condim=3,
-        friction=OBJECT_FRICTION,
-        solref=OBJECT_SOLREF,
-        material="material",
-    )
     volumes = {
         "pouch": lx * ly * lz,
         "string": math.pi * STRING_RADIUS**2 * TEA_BAG_STRING,
