@@ -16,23 +16,8 @@ from kg.makedrink import load_catalogue
 from skillkg_env.execution import ExecutorContext
 from skillkg_env.execution.steps import check_steps, parse_steps
 from skillkg_env.sim.executor import PhysicsExecutor
+from skillkg_env.sim.goals.calibrate import SACHET, STIR, SWIRL, WATER
 
-SACHET = (
-    "pick(ur5.i, coffee_b.o, from material_area_1.l); pour(ur5.i, coffee_b.o, into cup.o); "
-    "place(ur5.i, coffee_b.o, on material_area_1.l)"
-)
-WATER = (
-    "pick(ur5.i, kettle.o, from material_area_2.l); pour(ur5.i, kettle.o, into cup.o); "
-    "place(ur5.i, kettle.o, on material_area_2.l)"
-)
-STIR = (
-    "pick(ur5.i, spoon.o, from stirring_area.l); stir(ur5.i, spoon.o, in cup.o); "
-    "place(ur5.i, spoon.o, on stirring_area.l)"
-)
-SWIRL = (
-    "pick(ur5.i, cup.o, from production_area.l); swirl(ur5.i, cup.o, on production_area.l); "
-    "place(ur5.i, cup.o, on production_area.l)"
-)
 BAG_IN = "pick(ur5.i, tea_a.o, from material_area_1.l); place(ur5.i, tea_a.o, in cup.o)"
 BAG_OUT = "pick(ur5.i, tea_a.o, from cup.o); place(ur5.i, tea_a.o, on stirring_area.l)"
 
